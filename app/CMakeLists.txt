@@ -2,22 +2,29 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
-# The overlay renderer (app/render/): OSMesa and OpenCV stay PRIVATE, its headers show Eigen and
-# our own types only. The only target that links OSMesa.
+# The overlay renderer (app/render/): OSMesa, OpenCV and LCM stay PRIVATE, its headers show Eigen
+# and our own types only. The only target that links OSMesa. pkg_check_modules' imported targets
+# are local to the folder that finds them unless GLOBAL, hence PkgConfig::LCM found again if need be.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(Threads REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+if(NOT TARGET PkgConfig::LCM)
+  pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
+endif()
 add_library(dynzone_render
   render/camera_model.cpp
   render/demo_scene.cpp
   render/image_io.cpp
   render/osmesa_renderer.cpp
+  render/overlay_sink.cpp
   render/render_scene.cpp
   render/video.cpp
 )
 target_include_directories(dynzone_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dynzone_render
   PUBLIC dynzone_robot dynzone_safety Eigen3::Eigen
-  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio PkgConfig::OSMESA dynzone_warnings)
+  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio PkgConfig::OSMESA
+          dynzone_lcmtypes PkgConfig::LCM Threads::Threads dynzone_warnings)
 
 add_library(dynzone_app
   cli.cpp

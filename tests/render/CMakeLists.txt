@@ -10,3 +10,9 @@ dynzone_add_test(render_video_test SOURCES video_test.cpp
                  LIBS dynzone_render opencv_core opencv_imgcodecs opencv_videoio)
 dynzone_add_test(render_command_test SOURCES render_command_test.cpp lsan_suppressions.cpp
                  LIBS dynzone_app opencv_core opencv_imgcodecs opencv_videoio)
+# The sink's stream is received by a real LCM subscriber.
+if(NOT TARGET PkgConfig::LCM)
+  pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
+endif()
+dynzone_add_test(render_overlay_sink_test SOURCES overlay_sink_test.cpp lsan_suppressions.cpp
+                 LIBS dynzone_render dynzone_lcmtypes PkgConfig::LCM opencv_core opencv_imgcodecs opencv_videoio)
