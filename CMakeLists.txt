@@ -41,6 +41,9 @@ target_compile_options(dynzone_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
+# LCM (Debian ships pkg-config only, interfaces.md §5.3); GLOBAL so that every folder that talks
+# to a bus links the same PkgConfig::LCM target.
+pkg_check_modules(LCM REQUIRED IMPORTED_TARGET GLOBAL lcm)
 
 # Where tests and the shipped demo find data files, independent of the working directory.
 set(DYNZONE_DATA_DIR "${PROJECT_SOURCE_DIR}/data")
@@ -49,9 +52,10 @@ set(DYNZONE_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data")
 add_subdirectory(robot)
 add_subdirectory(calibration)
 add_subdirectory(safety)
-add_subdirectory(sim)
 add_subdirectory(lcmtypes)
 add_subdirectory(perception)
+add_subdirectory(telemetry)
+add_subdirectory(sim)
 add_subdirectory(app)
 
 if(DYNZONE_TESTS)

@@ -25,6 +25,7 @@ int run(int argc, char** argv) {
   add_calibrate_commands(app);
   add_demo_command(app);
   add_zones_commands(app);
+  add_replay_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

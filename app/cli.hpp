@@ -27,5 +27,6 @@ void add_render_commands(CLI::App& app);
 void add_calibrate_commands(CLI::App& app);
 void add_demo_command(CLI::App& app);
 void add_zones_commands(CLI::App& app);
+void add_replay_commands(CLI::App& app);
 
 }  // namespace dynzone::app

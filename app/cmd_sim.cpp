@@ -2,8 +2,7 @@
 // comparison: many simulations in worker processes, sharding, merging, the summary and plots).
 // The simulation itself lives in sim/; this file parses options and prints.
 #include "app/cli.hpp"
-#include "app/scenario.hpp"
-#include "safety/task_generator.hpp"
+#include "app/session_setup.hpp"
 #include "sim/campaign.hpp"
 #include "sim/plots.hpp"
 #include "sim/sim_runner.hpp"
@@ -42,19 +41,6 @@ std::vector<double> parse_numbers(const std::string& text, size_t count, const s
     throw std::runtime_error(option + " needs " + std::to_string(count) + " numbers, got " + std::to_string(values.size()) + " ('" +
                              text + "')");
   return values;
-}
-
-safety::Approach parse_approach(const std::string& text) {
-  if (text == "1") return safety::Approach::kOptimized;
-  if (text == "2") return safety::Approach::kTentative;
-  if (text == "3") return safety::Approach::kStaticIso;
-  throw std::runtime_error("--approach '" + text + "' is not an approach (1, 2 or 3)");
-}
-
-safety::StopSolver parse_solver(const std::string& text) {
-  if (text == "exact") return safety::StopSolver::kExact;
-  if (text == "ipopt") return safety::StopSolver::kIpopt;
-  throw std::runtime_error("--solver '" + text + "' is not a solver (exact or ipopt)");
 }
 
 /// Options shared by `sim` and `campaign`: the solver, the task size, the time limit and the human.
@@ -112,7 +98,7 @@ void print_sim_summary(const sim::SimMetrics& m, const std::string& out) {
   for (int i = 0; i < robot::kNumJoints; ++i) std::printf(" %.1f", m.tau_stop_max_Nm[i]);
   std::printf("\n  min human-robot distance %.3f m, contacts while moving %d, tracking error RMS %.2e rad (max %.2e)\n",
               m.min_distance_m, m.contacts_while_moving, m.tracking_rms_rad, m.tracking_max_rad);
-  std::printf("  wrote %s/{control.csv, cycles.csv, metrics.json}\n", out.c_str());
+  std::printf("  wrote %s/{control.csv, cycles.csv, events.json, metrics.json}\n", out.c_str());
 }
 
 }  // namespace
@@ -141,40 +127,19 @@ void add_sim_commands(CLI::App& app) {
     config.supervisor.solver = parse_solver(opt->common.solver);
     config.human = opt->common.human();
     config.max_time_s = opt->common.max_time_s;
-    if (opt->common.waypoints < 1) throw std::runtime_error("--waypoints = " + std::to_string(opt->common.waypoints) + " must be >= 1");
     sim::RunInfo info;
     info.approach = static_cast<int>(config.supervisor.approach);
     info.solver = safety::to_string(config.supervisor.solver);
-    std::vector<robot::Vector7d> waypoints;
-    double t_wp_s = 2.0;
-    if (!opt->scenario.empty()) {
-      const Scenario s = load_scenario(opt->scenario, model);
-      waypoints = s.waypoints_rad;
-      t_wp_s = s.t_wp_s;
-      info.task = s.name;
-    } else {
-      safety::TaskGeneratorParams params;
-      params.num_waypoints = opt->common.waypoints;
-      const safety::GeneratedTask task = safety::generate_random_task(model, opt->seed, params);
-      waypoints = task.waypoints;
-      t_wp_s = task.t_wp_s;
-      info.task = "random";
-      info.seed = static_cast<std::int64_t>(opt->seed);
-    }
+    const TaskChoice choice = choose_task(model, opt->scenario, opt->seed, opt->common.waypoints);
+    info.task = choice.task;
+    info.seed = choice.seed;
+    const std::vector<robot::Vector7d>& waypoints = choice.waypoints;
     sim::ensure_writable_dir(opt->out);
-    const robot::WaypointTrajectory task(waypoints, t_wp_s);
-    const std::string task_text = info.seed >= 0 ? "random task seed " + std::to_string(info.seed) : "scenario '" + info.task + "'";
+    const robot::WaypointTrajectory task(waypoints, choice.t_wp_s);
     std::printf("dynzone sim: approach %d (%s), %s, %zu way points, nominal %.1f s\n", info.approach, info.solver.c_str(),
-                task_text.c_str(), waypoints.size() - 1, task.duration_s());
+                choice.describe().c_str(), waypoints.size() - 1, task.duration_s());
     const sim::SimResult result = sim::run_simulation(model, task, config);
-    sim::write_time_series_csv(result.series, opt->out);
-    {
-      std::FILE* f = std::fopen((opt->out + "/metrics.json").c_str(), "w");
-      if (!f) throw std::runtime_error("cannot write '" + opt->out + "/metrics.json'");
-      const std::string json = sim::metrics_to_json(info, result.metrics);
-      std::fputs(json.c_str(), f);
-      std::fclose(f);
-    }
+    write_session_files(opt->out, result, info);
     print_sim_summary(result.metrics, opt->out);
     std::printf("  simulated %.2f s in %.2f s wall (%.1f x real time)\n", result.metrics.t_time_s, result.wall_time_s,
                 result.metrics.t_time_s / result.wall_time_s);

@@ -2,7 +2,6 @@
 # build time, plus checked decoders for untrusted bytes. Generated headers land in the build
 # tree under lcmtypes/cpp/<package>/<type>.hpp; nothing generated is committed.
 find_program(LCM_GEN lcm-gen REQUIRED)
-pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 
 # <package>/<type> of every message; the definition is lcmtypes/<package>_<type>.lcm.
 set(DYNZONE_LCM_TYPES

@@ -1,3 +1,5 @@
+find_package(Threads REQUIRED)
+
 # dynzone_perception: humans from the outside world. COCO-18 skeletons, their validation and
 # LCM encoding, LCM event logs (sessions), BVH motion capture and its conversion to skeletons,
 # and skeleton -> human capsules. LCM (the generated message types) stays private: public
@@ -11,8 +13,10 @@ add_library(dynzone_perception
   bvh.cpp
   bvh_to_coco.cpp
   human_capsules.cpp
+  skeleton_subscriber.cpp
+  bus_recorder.cpp
 )
 target_include_directories(dynzone_perception PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dynzone_perception
   PUBLIC dynzone_safety Eigen3::Eigen
-  PRIVATE dynzone_lcmtypes dynzone_warnings)
+  PRIVATE dynzone_lcmtypes PkgConfig::LCM Threads::Threads dynzone_warnings)

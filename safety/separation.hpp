@@ -28,7 +28,9 @@
 
 namespace dynzone::safety {
 
-inline constexpr int kMaxHumanCapsules = 6;
+/// Six capsules per person (paper §4.3) for up to ten people, the most a skeleton list may carry
+/// (perception::SkeletonLimits::max_bodies).
+inline constexpr int kMaxHumanCapsules = 60;
 
 enum class DirectedSpeed {
   kEndCaps,        ///< The paper's eq. (9): the end-cap extreme points.

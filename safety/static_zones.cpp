@@ -38,8 +38,8 @@ std::array<StaticZoneTerms, robot::kNumCapsules> static_zones(const robot::Model
         }
         std::array<bool, robot::kNumJoints> negative{};
         double best = v.squaredNorm();
-        for (unsigned n = 1; n < (1u << c.link); ++n) {
-          const int flip = __builtin_ctz(n);
+        for (unsigned gray = 1; gray < (1u << c.link); ++gray) {
+          const int flip = __builtin_ctz(gray);
           v += (negative[flip] ? 2.0 : -2.0) * column[flip];
           negative[flip] = !negative[flip];
           best = std::max(best, v.squaredNorm());

@@ -185,14 +185,13 @@ void Supervisor::engage_stop(double t0_s) {
   out_.stop_engaged = true;
 }
 
-const CycleOutput& Supervisor::step(double t0_s, const robot::JointState& measured, const HumanInput& human) {
+const CycleOutput& Supervisor::step(double t0_s, const robot::JointState& measured, const HumanInput& human, double late_s) {
   const auto t_begin = std::chrono::steady_clock::now();
   const SupervisorState before = out_.state;
   out_ = CycleOutput{};
   out_.t_s = t0_s;
   out_.state = before;
   out_.status = check_inputs(model_, params_, measured, human);
-  const double t_r = params_.separation.t_reaction_s;
   const double t_wp = task_.t_wp_s();
   const int n_waypoints = static_cast<int>(task_.waypoints().size()) - 1;
 
@@ -246,7 +245,8 @@ const CycleOutput& Supervisor::step(double t0_s, const robot::JointState& measur
   out_.target_waypoint = target_waypoint_;
 
   out_.compute_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
-  if (params_.enforce_deadline && out_.compute_time_s > params_.deadline_s) {
+  out_.late_s = late_s;
+  if (params_.enforce_deadline && !(late_s + out_.compute_time_s <= params_.deadline_s)) {
     // A late decision is no decision: stop, or undo a restart this cycle engaged.
     if (out_.status == CycleStatus::kOk || out_.status == CycleStatus::kSolverFallback) out_.status = CycleStatus::kDeadlineMissed;
     if (out_.restart_engaged) {

@@ -89,6 +89,7 @@ struct CycleOutput {
   StopTimeStatus solver_status = StopTimeStatus::kOptimal;
   int solver_iterations = 0;            ///< Ipopt iterations, or torque evaluations of `exact`.
   double compute_time_s = 0.0;          ///< Wall-clock time of step() (not deterministic).
+  double late_s = 0.0;                  ///< How late the cycle started (step()'s argument).
   Zones zones{};
   ZoneCheck check;
   int target_waypoint = 1;              ///< The way point the robot is heading for.
@@ -101,8 +102,10 @@ class Supervisor {
   ~Supervisor();
 
   /// One supervisor cycle at time t0_s (multiples of t_r), given the measured robot state and the
-  /// human. Returns the cycle's output (valid until the next call).
-  const CycleOutput& step(double t0_s, const robot::JointState& measured, const HumanInput& human);
+  /// human. Returns the cycle's output (valid until the next call). `late_s` is how late the cycle
+  /// started on the wall clock (live only): with enforce_deadline, late_s + the cycle's own
+  /// compute time beyond deadline_s is a missed deadline, so a late cycle stops like a slow one.
+  const CycleOutput& step(double t0_s, const robot::JointState& measured, const HumanInput& human, double late_s = 0.0);
 
   /// The reference the tracking controller follows at time t_s.
   robot::JointState reference(double t_s) const;

@@ -152,6 +152,39 @@ SimMetrics compute_metrics(const TimeSeries& series, const MetricsParams& params
   return m;
 }
 
+const char* to_string(EventKind kind) {
+  switch (kind) {
+    case EventKind::kStop: return "stop";
+    case EventKind::kRestart: return "restart";
+    case EventKind::kFallback: return "fallback";
+    case EventKind::kStaleInput: return "stale_input";
+    case EventKind::kError: return "error";
+  }
+  return "unknown";
+}
+
+const char* to_string(EndReason reason) {
+  switch (reason) {
+    case EndReason::kFinished: return "finished";
+    case EndReason::kTimeLimit: return "time_limit";
+    case EndReason::kSourceEnded: return "source_ended";
+    case EndReason::kInterrupted: return "interrupted";
+  }
+  return "unknown";
+}
+
+std::string events_to_json(const std::vector<SessionEvent>& events) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::array();
+  for (const SessionEvent& e : events) {
+    nlohmann::ordered_json row;
+    row["t_s"] = e.t_s;
+    row["kind"] = to_string(e.kind);
+    row["text"] = e.text;
+    j.push_back(std::move(row));
+  }
+  return j.dump(2) + "\n";
+}
+
 std::string metrics_to_json(const RunInfo& info, const SimMetrics& m) {
   nlohmann::ordered_json j;
   j["approach"] = info.approach;

@@ -72,15 +72,37 @@ struct CycleSample {
   double t_stop_s = 0.0;
   std::array<double, robot::kNumCapsules> r_sz_m{};
   int target_waypoint = 1;
+  std::array<safety::Capsule, robot::kNumCapsules> zones{};   ///< Zone capsules (axis, radius r_SZ), for overlays.
+  safety::HumanCapsules human;        ///< The human capsules the supervisor saw.
+  double human_age_s = 0.0;           ///< Their age; NaN when no human data was known.
+  double min_distance_m = 0.0;        ///< Robot (r_v) to human surface distance the supervisor measured.
 };
+
+/// What a session reports besides its samples, in the values of hrc.event_t's kinds.
+enum class EventKind : int { kStop = 1, kRestart = 2, kFallback = 3, kStaleInput = 4, kError = 5 };
+const char* to_string(EventKind kind);
+
+/// One event: a stop or restart engaged, or a change of the cycle status (a solver fallback,
+/// stale or invalid input, a missed deadline), at the cycle time t_s.
+struct SessionEvent {
+  double t_s = 0.0;
+  EventKind kind = EventKind::kStop;
+  std::string text;                   ///< What happened, with the values (3 decimals).
+};
+
+/// Why a session ended.
+enum class EndReason { kFinished, kTimeLimit, kSourceEnded, kInterrupted };
+const char* to_string(EndReason reason);
 
 struct TimeSeries {
   double dt_s = 1e-3;                 ///< Control step.
   double t_reaction_s = 0.005;        ///< Supervisor period t_r.
   std::vector<ControlSample> control;
   std::vector<CycleSample> cycles;
+  std::vector<SessionEvent> events;
   double t_end_s = 0.0;               ///< T-TIME (see the top).
-  bool finished = false;              ///< False when the time limit ended the simulation.
+  bool finished = false;              ///< False when the time limit (or the end of the human source) ended the session.
+  EndReason end_reason = EndReason::kFinished;
 };
 
 struct MetricsParams {
@@ -150,6 +172,8 @@ struct RunRecord {
 
 /// metrics.json. Doubles are written so that they read back bit for bit; NaN is written as null.
 std::string metrics_to_json(const RunInfo& info, const SimMetrics& metrics);
+/// events.json: an array of {t_s, kind, text}, in order.
+std::string events_to_json(const std::vector<SessionEvent>& events);
 /// Reads metrics_to_json's output; throws std::runtime_error naming `where` and the field.
 void metrics_from_json(const std::string& text, const std::string& where, RunInfo& info, SimMetrics& metrics);
 

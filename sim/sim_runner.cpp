@@ -3,11 +3,14 @@
 #include "robot/bullet_panda.hpp"
 #include "robot/kinematics.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 namespace dynzone::sim {
 namespace {
@@ -50,6 +53,63 @@ void row7(std::FILE* f, const robot::Vector7d& v) {
   for (int i = 0; i < robot::kNumJoints; ++i) std::fprintf(f, ",%.9g", v[i]);
 }
 
+std::string format(const char* fmt, double a = 0.0, double b = 0.0, double c = 0.0) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, fmt, a, b, c);
+  return buf;
+}
+
+// Turns the cycle stream into events: a stop or restart engaged, and every change of the cycle
+// status into one that is not ok.
+class EventTracker {
+ public:
+  explicit EventTracker(const safety::SupervisorParams& params) : params_(params) {}
+
+  void on_cycle(const safety::CycleOutput& out, const safety::HumanInput& human, std::vector<SessionEvent>& events) {
+    using safety::CycleStatus;
+    if (out.status != last_status_ && out.status != CycleStatus::kOk) {
+      SessionEvent e{out.t_s, EventKind::kError, ""};
+      switch (out.status) {
+        case CycleStatus::kSolverFallback:
+          e.kind = EventKind::kFallback;
+          e.text = format("no feasible stop time: the worst case t_s,wc = %.3f s is used", params_.stop_time.t_stop_wc_s);
+          break;
+        case CycleStatus::kHumanStale:
+          e.kind = EventKind::kStaleInput;
+          e.text = human.known ? format("human data %.3f s old, limit %.3f s: human unknown", human.age_s, params_.max_human_age_s)
+                               : "no human data: human unknown";
+          break;
+        case CycleStatus::kDeadlineMissed:
+          e.text = format("deadline missed: started %.4f s late, computed %.4f s, deadline %.4f s", out.late_s, out.compute_time_s,
+                          params_.deadline_s);
+          break;
+        default:
+          e.text = std::string(safety::to_string(out.status)) + ": the input is invalid";
+          break;
+      }
+      events.push_back(std::move(e));
+    }
+    last_status_ = out.status;
+    if (out.stop_engaged) {
+      std::string why = safety::forces_stop(out.status)
+                            ? std::string("input ") + safety::to_string(out.status)
+                            : "zone " + std::to_string(out.check.robot_capsule + 1) + " meets human capsule " +
+                                  std::to_string(out.check.human_capsule + 1) +
+                                  format(" (clearance %.3f m)", out.check.zone_clearance_m);
+      events.push_back({out.t_s, EventKind::kStop, "stop: " + why + format(", t_s %.3f s", out.t_stop_s)});
+    }
+    if (out.restart_engaged)
+      events.push_back({out.t_s, EventKind::kRestart,
+                        "restart towards way point " + std::to_string(out.target_waypoint) +
+                            (std::isfinite(out.check.zone_clearance_m) ? format(": zones clear by %.3f m", out.check.zone_clearance_m)
+                                                                        : std::string(": nobody in view"))});
+  }
+
+ private:
+  const safety::SupervisorParams& params_;
+  safety::CycleStatus last_status_ = safety::CycleStatus::kOk;
+};
+
 }  // namespace
 
 void SimConfig::validate() const {
@@ -68,13 +128,20 @@ void SimConfig::validate() const {
 
 SimResult run_simulation(const robot::Model& model, const robot::WaypointTrajectory& task, const SimConfig& config) {
   config.validate();
-  check_waypoints(model, task);
   const SimulatedHuman human(config.human);
   const double v_h = config.supervisor.separation.v_human_mps;
   if (human.max_point_speed_mps() > v_h + 1e-6)
     throw std::invalid_argument("the simulated human's " + std::string(human_capsule_name(human.max_speed_capsule())) +
                                 " moves at " + num(human.max_point_speed_mps()) + " m/s (lap time " + num(human.max_speed_time_s()) +
                                 " s), faster than the supervisor's v_h = " + num(v_h) + " m/s");
+  SimulatedHumanSource source(human);
+  return run_session(model, task, config, source);
+}
+
+SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory& task, const SimConfig& config, HumanSource& human,
+                      const SessionOptions& options) {
+  config.validate();
+  check_waypoints(model, task);
 
   const auto wall_begin = std::chrono::steady_clock::now();
   safety::Supervisor supervisor(model, task, config.supervisor);
@@ -88,22 +155,29 @@ SimResult run_simulation(const robot::Model& model, const robot::WaypointTraject
   series.t_reaction_s = config.supervisor.separation.t_reaction_s;
   const int per_cycle = steps_per_cycle(config);
   const long max_steps = static_cast<long>(std::ceil(config.max_time_s / config.dt_s));
-  series.control.reserve(static_cast<size_t>(std::min(max_steps, 60000L)));
+  if (options.record_control_samples) series.control.reserve(static_cast<size_t>(std::min(max_steps, 60000L)));
   series.cycles.reserve(static_cast<size_t>(std::min(max_steps, 60000L) / per_cycle + 1));
+  const double source_end_s = human.end_time_s();
+  EventTracker events(config.supervisor);
 
-  safety::HumanInput human_input;
-  human_input.known = true;
-  human_input.age_s = 0.0;
+  HumanObservation observed;
+  robot::JointState measured;
   for (long k = 0;; ++k) {
     const double t = static_cast<double>(k) * config.dt_s;
-    robot::JointState measured;
+    double late_s = 0.0;
+    if (options.realtime) {
+      const auto due = wall_begin + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t));
+      std::this_thread::sleep_until(due);
+      late_s = std::max(0.0, std::chrono::duration<double>(std::chrono::steady_clock::now() - due).count());
+    }
     measured.q_rad = plant.q_rad();
     measured.qd_radps = plant.qd_radps();
-    const HumanPose pose = human.pose(t);
-    human_input.capsules = SimulatedHuman::capsules(config.human.body, pose);
-
-    if (k % per_cycle == 0) {
-      const safety::CycleOutput& out = supervisor.step(t, measured, human_input);
+    human.observe(t, observed);
+    const bool cycle = k % per_cycle == 0;
+    const safety::CycleOutput* out_ptr = nullptr;
+    if (cycle) {
+      const safety::CycleOutput& out = supervisor.step(t, measured, observed.input, late_s);
+      out_ptr = &out;
       CycleSample c;
       c.t_s = t;
       c.state = out.state;
@@ -111,34 +185,68 @@ SimResult run_simulation(const robot::Model& model, const robot::WaypointTraject
       c.stop_engaged = out.stop_engaged;
       c.restart_engaged = out.restart_engaged;
       c.t_stop_s = out.t_stop_s;
-      for (int z = 0; z < robot::kNumCapsules; ++z) c.r_sz_m[z] = out.zones[z].r_sz_m;
-      c.target_waypoint = out.target_waypoint;
-      series.cycles.push_back(c);
-      if (out.state == safety::SupervisorState::kFinished || k >= max_steps) {
-        series.t_end_s = t;
-        series.finished = out.state == safety::SupervisorState::kFinished;
-        break;
+      for (int z = 0; z < robot::kNumCapsules; ++z) {
+        c.r_sz_m[z] = out.zones[z].r_sz_m;
+        c.zones[z] = out.zones[z].zone;
       }
+      c.target_waypoint = out.target_waypoint;
+      c.human = observed.input.capsules;
+      c.human_age_s = observed.input.known ? observed.input.age_s : std::numeric_limits<double>::quiet_NaN();
+      c.min_distance_m = out.check.min_distance_m;
+      series.cycles.push_back(c);
     }
 
     const robot::JointState ref = supervisor.reference(t);
     const robot::TrackingCommand cmd = controller.torque(ref, measured.q_rad, measured.qd_radps);
-    ControlSample s;
-    s.t_s = t;
-    s.q_rad = measured.q_rad;
-    s.qd_radps = measured.qd_radps;
-    s.tau_Nm = cmd.tau_Nm;
-    s.q_ref_rad = ref.q_rad;
-    s.tau_clamped = cmd.clamped;
-    s.min_distance_m = min_surface_distance_m(robot::robot_capsules(model, robot::forward_kinematics(model, measured.q_rad)),
-                                              human_input.capsules);
-    s.human_in_workspace = human_in_workspace(human_input.capsules, config.metrics.r_ws_m);
-    s.human_p_Base_m = pose.p_Base_m;
-    s.human_heading_rad = pose.heading_rad;
-    series.control.push_back(s);
+    if (cycle) {
+      const safety::CycleOutput& out = *out_ptr;
+      const size_t n_events = series.events.size();
+      events.on_cycle(out, observed.input, series.events);
+      if (options.observer) {
+        options.observer->on_cycle({out, measured, ref, cmd.tau_Nm, observed});
+        for (size_t e = n_events; e < series.events.size(); ++e) options.observer->on_event(series.events[e]);
+      }
+      EndReason reason = EndReason::kFinished;
+      bool end = true;
+      if (out.state == safety::SupervisorState::kFinished) reason = EndReason::kFinished;
+      else if (k >= max_steps) reason = EndReason::kTimeLimit;
+      else if (t >= source_end_s) reason = EndReason::kSourceEnded;
+      else if (options.interrupt && options.interrupt->load(std::memory_order_relaxed)) reason = EndReason::kInterrupted;
+      else end = false;
+      if (end) {
+        series.t_end_s = t;
+        series.finished = reason == EndReason::kFinished;
+        series.end_reason = reason;
+        break;
+      }
+    }
+    if (options.record_control_samples) {
+      ControlSample s;
+      s.t_s = t;
+      s.q_rad = measured.q_rad;
+      s.qd_radps = measured.qd_radps;
+      s.tau_Nm = cmd.tau_Nm;
+      s.q_ref_rad = ref.q_rad;
+      s.tau_clamped = cmd.clamped;
+      s.min_distance_m = min_surface_distance_m(robot::robot_capsules(model, robot::forward_kinematics(model, measured.q_rad)),
+                                                observed.input.capsules);
+      s.human_in_workspace = human_in_workspace(observed.input.capsules, config.metrics.r_ws_m);
+      if (observed.has_floor_pose) {
+        s.human_p_Base_m = observed.p_Base_m;
+        s.human_heading_rad = observed.heading_rad;
+      } else {
+        // A tracked person: the middle of the first chest capsule on the floor; no heading.
+        constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+        const safety::HumanCapsules& h = observed.input.capsules;
+        s.human_p_Base_m = h.count > 0 ? Eigen::Vector2d(0.5 * (h.capsules[0].axis.a_m + h.capsules[0].axis.b_m).head<2>())
+                                       : Eigen::Vector2d(kNaN, kNaN);
+        s.human_heading_rad = kNaN;
+      }
+      series.control.push_back(s);
+    }
     plant.step(cmd.tau_Nm, config.dt_s);
   }
-  result.metrics = compute_metrics(series, config.metrics);
+  if (options.record_control_samples) result.metrics = compute_metrics(series, config.metrics);
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_begin).count();
   return result;
 }
@@ -163,6 +271,12 @@ void write_time_series_csv(const TimeSeries& series, const std::string& dir) {
                    s.human_in_workspace ? 1 : 0, s.human_p_Base_m.x(), s.human_p_Base_m.y(), s.human_heading_rad);
     }
     if (std::ferror(f)) throw std::runtime_error("cannot write '" + dir + "/control.csv'");
+  }
+  {
+    const std::string path = dir + "/events.json";
+    CsvFile file(path);
+    const std::string json = events_to_json(series.events);
+    if (std::fputs(json.c_str(), file.f) < 0) throw std::runtime_error("cannot write '" + path + "'");
   }
   CsvFile csv(dir + "/cycles.csv");
   std::FILE* f = csv.f;

@@ -1,27 +1,39 @@
 #pragma once
-// The simulation session runner (paper §4.3, Fig. 5): the Bullet Panda driven by joint torques,
-// the tracking controller and the simulated human every control step dt (1 ms), the supervisor
-// every t_r (5 ms), on a simulated clock, until the supervisor finds the task finished.
+// The session runner (paper §4.3, Fig. 5): the Bullet Panda driven by joint torques, the tracking
+// controller and a human source every control step dt (1 ms), the supervisor every t_r (5 ms),
+// until the supervisor finds the task finished. `sim` feeds it the simulated human, `replay` a
+// recorded session, `live` skeletons arriving over LCM (sim/human_source.hpp); nothing else
+// differs.
 //
 // One step k, t = k dt:
-//   1. if t is a multiple of t_r: supervisor.step(t, measured q and qd, the human's capsules at t)
-//      (the human's data is exact and fresh: age 0);
-//   2. tau = controller.torque(supervisor.reference(t), q, qd); the plant advances by dt with tau;
-//   3. the sample at t is recorded: state, reference, torque, the robot–human distance at the
+//   1. the human source reports the human at t (capsules, age; the simulated human is exact and
+//      fresh: age 0);
+//   2. if t is a multiple of t_r: supervisor.step(t, measured q and qd, the human); the cycle's
+//      events (a stop or restart engaged, a change of status) are recorded and, with the cycle,
+//      handed to the observer;
+//   3. tau = controller.torque(supervisor.reference(t), q, qd); the plant advances by dt with tau;
+//   4. the sample at t is recorded: state, reference, torque, the robot–human distance at the
 //      measured configuration and whether the human is in the workspace.
-// The run ends at the first cycle in SupervisorState::kFinished (T-TIME), or at max_time_s.
+// The session ends at the first cycle in SupervisorState::kFinished (T-TIME), at max_time_s, when
+// the human source has nothing more to deliver (a recording that ended), or when interrupted.
 //
-// Deterministic: the same model, task and configuration give the same series bit for bit (the
-// supervisor's wall-clock compute_time_s is not recorded). Not thread-safe with the Ipopt solver
-// (MUMPS); run simulations in separate processes (sim/campaign.hpp).
+// Clocks. By default the clock is simulated: the session runs as fast as it can and is
+// deterministic (the same model, task, configuration and human give the same series bit for bit;
+// the supervisor's wall-clock compute_time_s is not recorded). With SessionOptions::realtime each
+// step waits for its time on the steady clock; how late each cycle starts is measured, reported
+// to the observer and passed to the supervisor, which treats a late cycle as a missed deadline
+// when its params enforce deadlines (live). Not thread-safe with the Ipopt solver (MUMPS); run
+// simulations in separate processes (sim/campaign.hpp).
 
 #include "robot/model.hpp"
 #include "robot/tracking_controller.hpp"
 #include "robot/trajectory.hpp"
 #include "safety/supervisor.hpp"
+#include "sim/human_source.hpp"
 #include "sim/metrics.hpp"
 #include "sim/simulated_human.hpp"
 
+#include <atomic>
 #include <string>
 
 namespace dynzone::sim {
@@ -44,13 +56,42 @@ struct SimResult {
   double wall_time_s = 0.0;     ///< Wall-clock time of the run (not deterministic).
 };
 
-/// Runs one simulation. The task's first way point is the start configuration (at rest). Throws
-/// std::invalid_argument for a bad configuration, a way point outside the joint limits, or a
-/// simulated human with a point faster than the supervisor's v_h.
+/// Watches a running session: telemetry, live video. Called on the runner's thread between
+/// control steps, so an observer must be quick and must never block (queue, don't publish).
+class SessionObserver {
+ public:
+  struct Cycle {
+    const safety::CycleOutput& out;
+    const robot::JointState& measured;
+    const robot::JointState& reference;   ///< The reference at the cycle time.
+    const robot::Vector7d& tau_Nm;        ///< The torque applied over the next step.
+    const HumanObservation& human;
+  };
+  virtual ~SessionObserver() = default;
+  virtual void on_cycle(const Cycle& cycle) = 0;
+  virtual void on_event(const SessionEvent& event) = 0;
+};
+
+struct SessionOptions {
+  SessionObserver* observer = nullptr;         ///< Optional.
+  bool realtime = false;                       ///< Pace the session to the steady clock (see the top).
+  const std::atomic<bool>* interrupt = nullptr; ///< When it becomes true the session ends at the next cycle.
+  bool record_control_samples = true;          ///< False: keep cycles and events only (long live sessions).
+};
+
+/// Runs one session with `human` as the human source. The task's first way point is the start
+/// configuration (at rest). Throws std::invalid_argument for a bad configuration or a way point
+/// outside the joint limits.
+SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory& task, const SimConfig& config, HumanSource& human,
+                      const SessionOptions& options = {});
+
+/// Runs one simulation: run_session() with the simulated human of config.human. Also throws
+/// std::invalid_argument for a simulated human with a point faster than the supervisor's v_h.
 SimResult run_simulation(const robot::Model& model, const robot::WaypointTrajectory& task, const SimConfig& config);
 
-/// Writes the series as DIR/control.csv (one row per control step) and DIR/cycles.csv (one row
-/// per supervisor cycle); the columns are named in the first line, units in the names.
+/// Writes the series as DIR/control.csv (one row per control step), DIR/cycles.csv (one row per
+/// supervisor cycle) and DIR/events.json; the columns are named in the first line, units in the
+/// names.
 void write_time_series_csv(const TimeSeries& series, const std::string& dir);
 
 }  // namespace dynzone::sim

@@ -42,6 +42,7 @@
 // allocation-free.
 
 #include "safety/separation.hpp"
+#include "sim/human_source.hpp"
 
 #include <Eigen/Core>
 
@@ -144,6 +145,17 @@ class SimulatedHuman {
   double max_speed_mps_ = 0.0;
   int max_speed_capsule_ = 0;
   double max_speed_time_s_ = 0.0;
+};
+
+/// The simulated human as a session's human source: exact capsules, age 0, always known.
+class SimulatedHumanSource final : public HumanSource {
+ public:
+  /// `human` must outlive the source.
+  explicit SimulatedHumanSource(const SimulatedHuman& human) : human_(human) {}
+  void observe(double t_s, HumanObservation& out) override;
+
+ private:
+  const SimulatedHuman& human_;
 };
 
 }  // namespace dynzone::sim

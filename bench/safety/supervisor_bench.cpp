@@ -4,6 +4,7 @@
 // per-cycle p50, p99 and p99.9; the ipopt/exact ratio is read from the same run. bench/README.md.
 #include "bench/support/latency.hpp"
 #include "bench/support/panda.hpp"
+#include "tests/support/table1.hpp"
 #include "robot/trajectory.hpp"
 #include "safety/supervisor.hpp"
 
@@ -16,17 +17,7 @@ namespace {
 
 using robot::Vector7d;
 
-const robot::WaypointTrajectory& table1() {
-  static const robot::WaypointTrajectory task(
-      {(Vector7d() << 0.469, -0.619, -2.637, -2.721, 1.101, 3.440, -2.208).finished(),
-       (Vector7d() << 2.788, 1.602, -2.541, -2.080, 0.014, 0.817, 0.103).finished(),
-       (Vector7d() << 0.903, -0.713, -2.674, -1.387, 1.050, 3.167, 2.698).finished(),
-       (Vector7d() << -0.945, 1.604, -2.531, -0.573, -0.272, 0.554, 1.219).finished(),
-       (Vector7d() << 1.372, 0.532, -1.414, -2.074, 0.161, 1.008, -0.846).finished(),
-       (Vector7d() << -0.496, -1.288, -2.126, -1.390, -2.615, 2.759, -0.022).finished()},
-      2.0);
-  return task;
-}
+using test::table1;
 
 /// A person (torso capsule, 0.25 m) walking at 1 m/s back and forth along y on the line x = 0.9 m.
 safety::HumanInput person(double t_s) {

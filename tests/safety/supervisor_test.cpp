@@ -3,6 +3,7 @@
 #include "safety/supervisor.hpp"
 
 #include "tests/support/panda.hpp"
+#include "tests/support/table1.hpp"
 
 #include <gtest/gtest.h>
 
@@ -32,11 +33,7 @@ using robot::Vector7d;
 using test::panda;
 
 const robot::WaypointTrajectory& table1() {
-  static const robot::WaypointTrajectory task(
-      {(Vector7d() << 0.469, -0.619, -2.637, -2.721, 1.101, 3.440, -2.208).finished(),
-       (Vector7d() << 2.788, 1.602, -2.541, -2.080, 0.014, 0.817, 0.103).finished(),
-       (Vector7d() << 0.903, -0.713, -2.674, -1.387, 1.050, 3.167, 2.698).finished()},
-      2.0);
+  static const robot::WaypointTrajectory task = test::table1_first(2);
   return task;
 }
 
@@ -144,7 +141,7 @@ TEST(Supervisor, FailsClosed) {
       {"no human data yet", CycleStatus::kHumanStale, [](JointState&, HumanInput& h) { h.known = false; }},
       {"NaN human capsule", CycleStatus::kHumanInvalid, [](JointState&, HumanInput& h) { h.capsules.capsules[0].axis.a_m.x() = std::nan(""); }},
       {"negative human radius", CycleStatus::kHumanInvalid, [](JointState&, HumanInput& h) { h.capsules.capsules[0].radius_m = -0.1; }},
-      {"too many human capsules", CycleStatus::kHumanInvalid, [](JointState&, HumanInput& h) { h.capsules.count = 7; }},
+      {"too many human capsules", CycleStatus::kHumanInvalid, [](JointState&, HumanInput& h) { h.capsules.count = kMaxHumanCapsules + 1; }},
       {"negative age", CycleStatus::kHumanInvalid, [](JointState&, HumanInput& h) { h.age_s = -1.0; }},
   };
   for (const FailClosedCase& c : cases) {
@@ -178,6 +175,18 @@ TEST(Supervisor, MissedDeadlineStops) {
   const CycleOutput& out = sup.step(1.0, table1().at(1.0), person_at(5.0, 0.0));
   EXPECT_EQ(out.status, CycleStatus::kDeadlineMissed);
   EXPECT_TRUE(out.stop_engaged);
+}
+
+TEST(Supervisor, LateCycleStopsLikeASlowOne) {
+  SupervisorParams p;
+  p.enforce_deadline = true;
+  p.deadline_s = 0.005;
+  Supervisor on_time(panda(), table1(), p), late(panda(), table1(), p);
+  EXPECT_EQ(on_time.step(1.0, table1().at(1.0), person_at(5.0, 0.0), 0.0).status, CycleStatus::kOk);
+  const CycleOutput& out = late.step(1.0, table1().at(1.0), person_at(5.0, 0.0), 0.006);
+  EXPECT_EQ(out.status, CycleStatus::kDeadlineMissed);
+  EXPECT_TRUE(out.stop_engaged);
+  EXPECT_EQ(out.late_s, 0.006);
 }
 
 TEST(Supervisor, OldHumanDataGrowsTheZones) {

@@ -7,3 +7,5 @@ dynzone_add_test(sim_campaign_test SOURCES campaign_test.cpp LIBS dynzone_sim nl
 # The campaign tests start the dynzone binary (worker processes, interruptions): build it first.
 dynzone_add_test(sim_cli_test SOURCES sim_cli_test.cpp LIBS dynzone_app)
 add_dependencies(sim_cli_test dynzone)
+dynzone_add_test(sim_recorded_human_test SOURCES recorded_human_test.cpp LIBS dynzone_sim dynzone_perception)
+dynzone_add_test(sim_replay_golden_test SOURCES replay_golden_test.cpp LIBS dynzone_sim dynzone_perception nlohmann_json::nlohmann_json)

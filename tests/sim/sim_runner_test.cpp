@@ -8,6 +8,7 @@
 #include "safety/task_generator.hpp"
 
 #include "tests/support/panda.hpp"
+#include "tests/support/table1.hpp"
 
 #include <gtest/gtest.h>
 
@@ -19,17 +20,7 @@ namespace {
 using robot::Vector7d;
 using test::panda;
 
-const robot::WaypointTrajectory& table1() {
-  static const robot::WaypointTrajectory task(
-      {(Vector7d() << 0.469, -0.619, -2.637, -2.721, 1.101, 3.440, -2.208).finished(),
-       (Vector7d() << 2.788, 1.602, -2.541, -2.080, 0.014, 0.817, 0.103).finished(),
-       (Vector7d() << 0.903, -0.713, -2.674, -1.387, 1.050, 3.167, 2.698).finished(),
-       (Vector7d() << -0.945, 1.604, -2.531, -0.573, -0.272, 0.554, 1.219).finished(),
-       (Vector7d() << 1.372, 0.532, -1.414, -2.074, 0.161, 1.008, -0.846).finished(),
-       (Vector7d() << -0.496, -1.288, -2.126, -1.390, -2.615, 2.759, -0.022).finished()},
-      2.0);
-  return task;
-}
+using test::table1;
 
 SimConfig config(int approach) {
   SimConfig c;

@@ -1,0 +1,308 @@
+// `dynzone replay` (a recorded session against the Bullet Panda: the main job), `dynzone live`
+// (skeletons from a tracker over LCM, the Bullet Panda in real time) and `dynzone record` (an LCM
+// bus to a session log). The session runner lives in sim/, the human sources in sim/ and
+// perception/, telemetry in telemetry/; this file parses options, wires them and prints.
+#include "app/cli.hpp"
+#include "app/session_observer.hpp"
+#include "app/session_setup.hpp"
+#include "calibration/calibration_file.hpp"
+#include "perception/bus_recorder.hpp"
+#include "perception/event_log.hpp"
+#include "perception/skeleton_session.hpp"
+#include "perception/skeleton_subscriber.hpp"
+#include "sim/campaign.hpp"
+#include "sim/live_human.hpp"
+#include "sim/plots.hpp"
+#include "sim/recorded_human.hpp"
+#include "telemetry/telemetry.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+
+namespace dynzone::app {
+namespace {
+
+std::atomic<bool> g_interrupt{false};
+void on_session_interrupt(int) { g_interrupt.store(true); }
+
+/// SIGINT and SIGTERM end the session at the next cycle, keeping everything recorded so far.
+void catch_interrupts() {
+  g_interrupt = false;
+  std::signal(SIGINT, on_session_interrupt);
+  std::signal(SIGTERM, on_session_interrupt);
+}
+
+/// Options of the supervisor and the task, shared by replay and live.
+struct SessionCli {
+  std::string approach = "1";
+  std::string solver = "exact";
+  std::string scenario;
+  std::uint64_t seed = 1;
+  int waypoints = 5;
+  std::string calibration;
+  double xi_m = 0.0;
+  double max_age_s = 0.1;
+  double max_time_s = 120.0;
+  std::string channel = "HUMAN_SKELETONS";
+  std::string out;
+  bool no_plots = false;
+
+  void add_to(CLI::App& cmd, CLI::Option*& seed_option) {
+    cmd.add_option("--approach", approach, "1 (optimised stop time), 2 (tentative stop times) or 3 (static ISO zones)")->capture_default_str();
+    cmd.add_option("--solver", solver, "Approach 1's stop-time solver: exact or ipopt")->capture_default_str();
+    CLI::Option* sc = cmd.add_option("--scenario", scenario, "way-point task file (default: the paper's Table 1, data/scenarios/table1.yaml)");
+    seed_option = cmd.add_option("--seed", seed, "a random task of this seed instead of the scenario");
+    seed_option->excludes(sc);
+    cmd.add_option("--waypoints", waypoints, "way points of a random task")->capture_default_str();
+    cmd.add_option("--calibration", calibration, "camera calibration file: places skeletons given in the camera frame and adds its expected error to xi");
+    cmd.add_option("--xi", xi_m, "uncertainty term xi of the zones [m], before the calibration's error")->capture_default_str();
+    cmd.add_option("--max-age", max_age_s, "skeletons older than this mean 'human unknown': stop [s]")->capture_default_str();
+    cmd.add_option("--max-time", max_time_s, "session time limit [s]")->capture_default_str();
+    cmd.add_option("--channel", channel, "skeleton channel")->capture_default_str();
+    cmd.add_flag("--no-plots", no_plots, "skip the gnuplot figures");
+  }
+
+  struct Setup {
+    sim::SimConfig config;
+    TaskChoice task;
+    sim::RunInfo info;
+    std::optional<Eigen::Isometry3d> X_BaseCamera;
+    double calibration_error_m = 0.0;
+  };
+
+  Setup setup(const robot::Model& model, bool random_task) const {
+    Setup s;
+    s.config.supervisor.approach = parse_approach(approach);
+    s.config.supervisor.solver = parse_solver(solver);
+    s.config.supervisor.max_human_age_s = max_age_s;
+    s.config.max_time_s = max_time_s;
+    if (!calibration.empty()) {
+      const calibration::CameraCalibration cal = calibration::read_calibration_file(calibration);
+      s.X_BaseCamera = cal.X_BaseCamera;
+      s.calibration_error_m = cal.expected_position_error_m;
+    }
+    s.config.supervisor.separation.xi_m = xi_m + s.calibration_error_m;
+    s.config.validate();
+    s.task = choose_task(model, random_task ? "" : (scenario.empty() ? data_dir() + "/scenarios/table1.yaml" : scenario), seed, waypoints);
+    s.info.approach = static_cast<int>(s.config.supervisor.approach);
+    s.info.solver = safety::to_string(s.config.supervisor.solver);
+    s.info.task = s.task.task;
+    s.info.seed = s.task.seed;
+    return s;
+  }
+};
+
+std::string pct(double v) { return std::isnan(v) ? "n/a" : (std::to_string(static_cast<int>(std::lround(v))) + " %"); }
+
+/// The lines a person reads at the end of a session.
+void print_summary(const sim::SimResult& r, const robot::WaypointTrajectory& task, const std::string& out, bool plots_ok) {
+  const sim::SimMetrics& m = r.metrics;
+  const sim::TimeSeries& s = r.series;
+  std::printf("\n");
+  if (s.finished)
+    std::printf("The robot finished the task in %.2f s (%.2f s without a person: %.0f %% longer).\n", m.t_time_s, task.duration_s(),
+                100.0 * (m.t_time_s / task.duration_s() - 1.0));
+  else
+    std::printf("The session ended after %.2f s (%s) before the task was finished.\n", s.t_end_s, sim::to_string(s.end_reason));
+  std::printf("It stopped %d time%s for the person and stood idle %.1f %% of the time; while the person was in its\n", m.r_stops,
+              m.r_stops == 1 ? "" : "s", m.r_idle_pct);
+  std::printf("workspace (%.1f s) it kept moving %s of the time. Closest approach %.3f m; contacts while moving: %d.\n",
+              m.human_in_workspace_s, pct(m.c_act_ws_pct).c_str(), m.min_distance_m, m.contacts_while_moving);
+  std::printf("RMS stop time %.3f s; RMS zone radii %.2f / %.2f / %.2f / %.2f m.\n", m.t_stop_rms_s, m.r_sz_rms_m[0], m.r_sz_rms_m[1],
+              m.r_sz_rms_m[2], m.r_sz_rms_m[3]);
+  std::printf("\nmetrics  %s/metrics.json\nevents   %s/events.json (%zu events)\nseries   %s/control.csv, %s/cycles.csv\n", out.c_str(),
+              out.c_str(), s.events.size(), out.c_str(), out.c_str());
+  if (plots_ok) std::printf("plots    %s/fig7.png (robot, zones, stops), %s/fig8.png (person and distance)\n", out.c_str(), out.c_str());
+}
+
+void finish_outputs(const robot::Model& model, const sim::SimResult& result, const sim::RunInfo& info, const sim::SimConfig& config,
+                    const robot::WaypointTrajectory& task, const std::string& out, bool plots) {
+  write_session_files(out, result, info);
+  bool plots_ok = false;
+  if (plots) {
+    const std::string warning = sim::write_sim_plots(out, result.series, result.metrics, model.limits.tau_max_Nm, config.metrics.r_ws_m);
+    if (!warning.empty()) std::fprintf(stderr, "dynzone: warning: %s\n", warning.c_str());
+    plots_ok = warning.empty();
+  }
+  print_summary(result, task, out, plots_ok);
+}
+
+std::unique_ptr<telemetry::TelemetryPublisher> open_telemetry(const std::string& url) {
+  if (url.empty() || url == "off") return nullptr;
+  telemetry::TelemetryParams p;
+  p.lcm_url = url;
+  return std::make_unique<telemetry::TelemetryPublisher>(p);
+}
+
+void print_telemetry(const telemetry::TelemetryPublisher* t, const std::string& url) {
+  if (!t) return;
+  const telemetry::TelemetryStats s = t->stats();
+  std::printf("telemetry %s: %lld messages published, %lld snapshots dropped, %lld refused\n", url.c_str(),
+              static_cast<long long>(s.published), static_cast<long long>(s.dropped), static_cast<long long>(s.errors));
+}
+
+}  // namespace
+
+void add_replay_commands(CLI::App& app) {
+  // ---- replay ----
+  struct ReplayOptions {
+    SessionCli session;
+    std::string file;
+    bool once = false;
+    bool realtime = false;
+    std::string telemetry;
+    CLI::Option* seed = nullptr;
+  };
+  auto ro = std::make_shared<ReplayOptions>();
+  ro->session.out = "replay_out";
+  CLI::App* replay = app.add_subcommand("replay", "Replay a recorded human session against the Bullet Panda and the supervisor");
+  replay->add_option("session", ro->file, "session log (LCM event log with skeletons, e.g. data/sessions/walk_131_02.lcmlog)")->required();
+  ro->session.add_to(*replay, ro->seed);
+  replay->add_flag("--once", ro->once, "end with the recording instead of looping it until the task is finished");
+  replay->add_flag("--realtime", ro->realtime, "run at the recorded pace (default: as fast as possible, deterministic)");
+  replay->add_option("--telemetry", ro->telemetry,
+                     "publish telemetry on this LCM URL, or 'off' (default: off; with --realtime " + std::string(telemetry::kDefaultLcmUrl) + ")");
+  replay->add_option("--out", ro->session.out, "output folder")->capture_default_str();
+  replay->callback([ro] {
+    const robot::Model model = robot::load_model(default_urdf_path(), default_params_path());
+    const SessionCli::Setup s = ro->session.setup(model, ro->seed->count() > 0);
+    const std::vector<std::uint8_t> bytes = perception::read_file_bytes(ro->file);
+    const perception::SkeletonSession session = perception::load_skeleton_session(bytes, ro->session.channel, perception::SkeletonLimits{});
+    if (session.skeletons.empty())
+      throw std::runtime_error("'" + ro->file + "' holds no valid skeleton list on channel " + ro->session.channel +
+                               (session.stats.first_problem.empty() && session.stats.log.first_problem.empty()
+                                    ? ""
+                                    : " (" + (session.stats.log.first_problem.empty() ? session.stats.first_problem : session.stats.log.first_problem) + ")"));
+    if (!session.stats.clean())
+      std::fprintf(stderr, "dynzone: warning: '%s': %lld corrupt regions skipped%s, %lld skeleton messages skipped; first: %s\n", ro->file.c_str(),
+                   static_cast<long long>(session.stats.log.resyncs), session.stats.log.truncated_tail ? " and a truncated end" : "",
+                   static_cast<long long>(session.stats.skipped()),
+                   (session.stats.log.first_problem.empty() ? session.stats.first_problem : session.stats.log.first_problem).c_str());
+    sim::RecordedHumanParams hp;
+    hp.loop = !ro->once;
+    hp.X_BaseCamera = s.X_BaseCamera;
+    sim::RecordedHuman human(session, hp);
+    sim::ensure_writable_dir(ro->session.out);
+    const robot::WaypointTrajectory task(s.task.waypoints, s.task.t_wp_s);
+
+    std::printf("dynzone replay: %s, %d skeleton lists over %.2f s (up to %d %s)%s\n", ro->file.c_str(), human.num_lists(), human.duration_s(),
+                human.max_people(), human.max_people() == 1 ? "person" : "people", ro->once ? "" : ", looped");
+    std::printf("  approach %d (%s), %s, nominal %.1f s, xi %.3f m%s\n", s.info.approach, s.info.solver.c_str(), s.task.describe().c_str(),
+                task.duration_s(), s.config.supervisor.separation.xi_m, ro->realtime ? ", at the recorded pace" : "");
+
+    const std::string url = ro->telemetry.empty() ? (ro->realtime ? telemetry::kDefaultLcmUrl : "off") : ro->telemetry;
+    std::unique_ptr<telemetry::TelemetryPublisher> publisher = open_telemetry(url);
+    SessionTelemetry observer(s.config.supervisor.approach, publisher.get(), ro->realtime);
+    sim::SessionOptions options;
+    options.observer = &observer;
+    options.realtime = ro->realtime;
+    if (ro->realtime) {
+      catch_interrupts();
+      options.interrupt = &g_interrupt;
+    }
+    const sim::SimResult result = sim::run_session(model, task, s.config, human, options);
+    observer.finish();
+    print_telemetry(publisher.get(), url);
+    finish_outputs(model, result, s.info, s.config, task, ro->session.out, !ro->session.no_plots);
+    if (result.series.end_reason == sim::EndReason::kInterrupted) std::printf("(interrupted: the outputs cover the session so far)\n");
+  });
+
+  // ---- live ----
+  struct LiveOptions {
+    SessionCli session;
+    std::string robot = "sim";
+    std::string human = "lcm";
+    std::string lcm_url = telemetry::kDefaultLcmUrl;
+    std::string telemetry;
+    double duration_s = 0.0;
+    CLI::Option* seed = nullptr;
+  };
+  auto lo = std::make_shared<LiveOptions>();
+  lo->session.out = "live_out";
+  CLI::App* live = app.add_subcommand("live", "Live session: skeletons from a tracker over LCM, the Bullet Panda in real time");
+  live->add_option("--robot", lo->robot, "robot backend: sim (the Bullet Panda)")->capture_default_str();
+  live->add_option("--human", lo->human, "human source: lcm (hrc.human_skeleton_list_t from any tracker bridge)")->capture_default_str();
+  lo->session.add_to(*live, lo->seed);
+  live->add_option("--lcm-url", lo->lcm_url, "LCM bus of the skeletons")->capture_default_str();
+  live->add_option("--telemetry", lo->telemetry, "LCM URL for telemetry, or 'off' (default: the skeletons' bus)");
+  live->add_option("--duration", lo->duration_s, "end after this many seconds (default: when the task is finished, or Ctrl-C)");
+  live->add_option("--out", lo->session.out, "output folder")->capture_default_str();
+  live->callback([lo] {
+    if (lo->robot != "sim")
+      throw std::runtime_error("--robot '" + lo->robot + "' is not available: this build drives the Bullet Panda (sim) only");
+    if (lo->human != "lcm") throw std::runtime_error("--human '" + lo->human + "' is not available: lcm is the live human source");
+    if (!(lo->duration_s >= 0.0)) throw std::runtime_error("--duration must be >= 0");
+    const robot::Model model = robot::load_model(default_urdf_path(), default_params_path());
+    SessionCli::Setup s = lo->session.setup(model, lo->seed->count() > 0);
+    s.config.supervisor.enforce_deadline = true;
+    s.config.supervisor.deadline_s = s.config.supervisor.separation.t_reaction_s;
+    if (lo->duration_s > 0.0) s.config.max_time_s = lo->duration_s;
+    sim::ensure_writable_dir(lo->session.out);
+    const perception::SkeletonLimits limits;
+    perception::SkeletonSubscriber subscriber(lo->lcm_url, lo->session.channel, limits);
+    sim::LiveHuman human(subscriber, perception::HumanBodyParams{}, s.X_BaseCamera, limits.max_bodies);
+    const robot::WaypointTrajectory task(s.task.waypoints, s.task.t_wp_s);
+    std::printf("dynzone live: Bullet Panda, skeletons on %s channel %s; approach %d (%s), %s, xi %.3f m; Ctrl-C ends\n",
+                lo->lcm_url.c_str(), lo->session.channel.c_str(), s.info.approach, s.info.solver.c_str(), s.task.describe().c_str(),
+                s.config.supervisor.separation.xi_m);
+    const std::string url = lo->telemetry.empty() ? lo->lcm_url : lo->telemetry;
+    std::unique_ptr<telemetry::TelemetryPublisher> publisher = open_telemetry(url);
+    SessionTelemetry observer(s.config.supervisor.approach, publisher.get(), true);
+    observer.inputs_rejected = [&subscriber, &human] {
+      const perception::SubscriberStats st = subscriber.stats();
+      return st.decode_errors + st.rejected.rejected() + human.frame_rejects();
+    };
+    sim::SessionOptions options;
+    options.observer = &observer;
+    options.realtime = true;
+    catch_interrupts();
+    options.interrupt = &g_interrupt;
+    const sim::SimResult result = sim::run_session(model, task, s.config, human, options);
+    observer.finish();
+    const perception::SubscriberStats st = subscriber.stats();
+    std::printf("skeletons: %lld received, %lld used, %lld did not decode, %lld rejected, %lld in an unknown frame%s%s\n",
+                static_cast<long long>(st.received), static_cast<long long>(human.lists_used()), static_cast<long long>(st.decode_errors),
+                static_cast<long long>(st.rejected.rejected()), static_cast<long long>(human.frame_rejects()),
+                st.first_problem.empty() ? "" : "; first: ", st.first_problem.c_str());
+    std::printf("cycles: %lld, %lld missed their deadline, worst lateness %.4f s\n", static_cast<long long>(observer.metrics().cycles),
+                static_cast<long long>(observer.metrics().deadline_misses), observer.metrics().cycle_lateness_max_s);
+    print_telemetry(publisher.get(), url);
+    finish_outputs(model, result, s.info, s.config, task, lo->session.out, !lo->session.no_plots);
+  });
+
+  // ---- record ----
+  struct RecordOptions {
+    perception::RecorderParams params;
+    std::string out;
+    int flush_ms = 100;
+  };
+  auto rec = std::make_shared<RecordOptions>();
+  rec->params.lcm_url = telemetry::kDefaultLcmUrl;
+  rec->params.channels = "HUMAN_SKELETONS|PANDA_STATUS";
+  CLI::App* record = app.add_subcommand("record", "Record the input channels of an LCM bus into a session log (lcm-logger's format)");
+  record->add_option("--out", rec->out, "session log to write")->required();
+  record->add_option("--lcm-url", rec->params.lcm_url, "LCM bus")->capture_default_str();
+  record->add_option("--channels", rec->params.channels, "channel regular expression")->capture_default_str();
+  record->add_option("--duration", rec->params.duration_s, "stop after this many seconds (default: Ctrl-C)");
+  record->add_option("--flush-ms", rec->flush_ms, "flush to disk at least this often [ms]")->capture_default_str();
+  record->callback([rec] {
+    rec->params.flush_interval = std::chrono::milliseconds(rec->flush_ms);
+    catch_interrupts();
+    std::printf("dynzone record: %s channels /%s/ -> %s; Ctrl-C ends\n", rec->params.lcm_url.c_str(), rec->params.channels.c_str(),
+                rec->out.c_str());
+    std::fflush(stdout);
+    const perception::RecorderStats st = perception::record_bus(rec->params, rec->out, g_interrupt);
+    std::printf("recorded %lld events (%lld bytes) into %s\n", static_cast<long long>(st.events), static_cast<long long>(st.bytes),
+                rec->out.c_str());
+    for (const auto& [channel, n] : st.per_channel) std::printf("  %-24s %lld\n", channel.c_str(), static_cast<long long>(n));
+  });
+}
+
+}  // namespace dynzone::app

@@ -1,0 +1,47 @@
+#pragma once
+// The observer `replay` and `live` attach to the session runner: every cycle goes to LCM telemetry
+// (telemetry/telemetry.hpp) and, with --video in real time, to the overlay renderer; events go to
+// telemetry and, in live sessions, to the terminal; running metrics are published about once a
+// second of session time and at the end. Nothing here blocks the session loop: telemetry and the
+// renderer queue and drop.
+
+#include "sim/sim_runner.hpp"
+#include "telemetry/telemetry.hpp"
+
+#include <functional>
+
+namespace dynzone::app {
+
+class SessionTelemetry final : public sim::SessionObserver {
+ public:
+  /// `publisher` may be null (no telemetry); `print_events` echoes events to stdout.
+  SessionTelemetry(safety::Approach approach, telemetry::TelemetryPublisher* publisher, bool print_events);
+
+  void on_cycle(const Cycle& cycle) override;
+  void on_event(const sim::SessionEvent& event) override;
+
+  /// Also called with every cycle (e.g. the live overlay renderer); must not block.
+  std::function<void(const Cycle&)> on_cycle_hook;
+  /// Input messages rejected so far by the human source, reported in the metrics.
+  std::function<std::int64_t()> inputs_rejected;
+
+  /// Publishes the final metrics and closes the publisher (waits for its queue to drain).
+  void finish();
+
+  [[nodiscard]] const telemetry::MetricsSnapshot& metrics() const { return metrics_; }
+
+ private:
+  void publish_metrics();
+
+  safety::Approach approach_;
+  telemetry::TelemetryPublisher* publisher_;
+  bool print_events_;
+  telemetry::CycleSnapshot snapshot_;
+  telemetry::MetricsSnapshot metrics_;
+  double t_stop_sq_ = 0.0;
+  std::array<double, robot::kNumCapsules> r_sq_{};
+  std::int64_t idle_cycles_ = 0, ws_cycles_ = 0, ws_active_cycles_ = 0;
+  double next_metrics_s_ = 1.0;
+};
+
+}  // namespace dynzone::app

@@ -1,0 +1,72 @@
+#include "perception/bus_recorder.hpp"
+
+#include "perception/event_log.hpp"
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <algorithm>
+#include <exception>
+#include <span>
+#include <stdexcept>
+
+namespace dynzone::perception {
+namespace {
+
+struct Recording {
+  LogWriter writer;
+  RecorderStats stats;
+  std::exception_ptr error;  // a write error, rethrown outside LCM's C callback
+  explicit Recording(const std::string& path) : writer(path) {}
+
+  static void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel, Recording* self) {
+    if (self->error) return;
+    const std::span<const std::uint8_t> bytes(static_cast<const std::uint8_t*>(rbuf->data), rbuf->data_size);
+    try {
+      self->writer.write(rbuf->recv_utime, channel, bytes);
+    } catch (...) {
+      self->error = std::current_exception();
+      return;
+    }
+    ++self->stats.events;
+    self->stats.bytes += static_cast<std::int64_t>(rbuf->data_size);
+    ++self->stats.per_channel[channel];
+  }
+};
+
+}  // namespace
+
+void RecorderParams::validate() const {
+  if (channels.empty()) throw std::invalid_argument("recorder: channels must be a non-empty regular expression");
+  if (flush_interval.count() <= 0 || flush_interval.count() > 10000)
+    throw std::invalid_argument("recorder: flush_interval = " + std::to_string(flush_interval.count()) + " ms must lie in (0, 10000]");
+  if (!(duration_s >= 0.0)) throw std::invalid_argument("recorder: duration_s = " + std::to_string(duration_s) + " must be >= 0");
+}
+
+RecorderStats record_bus(const RecorderParams& params, const std::string& path, const std::atomic<bool>& stop) {
+  params.validate();
+  lcm::LCM bus(params.lcm_url);
+  if (!bus.good()) throw std::runtime_error("cannot open the LCM bus '" + params.lcm_url + "'");
+  Recording rec(path);
+  bus.subscribeFunction(params.channels, &Recording::on_message, &rec);
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point begin = Clock::now();
+  Clock::time_point last_flush = begin;
+  while (!stop.load(std::memory_order_relaxed)) {
+    const Clock::time_point now = Clock::now();
+    if (params.duration_s > 0.0 && now - begin >= std::chrono::duration<double>(params.duration_s)) break;
+    if (now - last_flush >= params.flush_interval) {
+      rec.writer.flush();
+      ++rec.stats.flushes;
+      last_flush = now;
+    }
+    const auto until_flush = std::chrono::duration_cast<std::chrono::milliseconds>(params.flush_interval - (now - last_flush));
+    const int wait_ms = static_cast<int>(std::clamp<std::int64_t>(until_flush.count(), 1, 20));
+    if (bus.handleTimeout(wait_ms) < 0) throw std::runtime_error("LCM bus '" + params.lcm_url + "' failed while recording '" + path + "'");
+    if (rec.error) std::rethrow_exception(rec.error);
+  }
+  rec.writer.close();
+  ++rec.stats.flushes;
+  return rec.stats;
+}
+
+}  // namespace dynzone::perception

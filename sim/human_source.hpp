@@ -1,0 +1,36 @@
+#pragma once
+// Where the session runner's human comes from. `sim` uses the simulated human of the paper's
+// §4.3, `replay` a recorded session (sim/recorded_human.hpp), `live` skeletons arriving over LCM
+// (sim/live_human.hpp); the runner and the supervisor do not know which.
+//
+// Contract: observe() is called once per control step with non-decreasing session times, from
+// the runner's thread only; it must not allocate or throw (the runner calls it between
+// supervisor cycles at 1 kHz).
+
+#include "safety/supervisor.hpp"
+
+#include <Eigen/Core>
+
+#include <limits>
+
+namespace dynzone::sim {
+
+/// The human at one instant, as the supervisor sees it, and what the time series records of it.
+struct HumanObservation {
+  safety::HumanInput input;                              ///< Capsules (base frame), age, known.
+  bool has_floor_pose = false;                           ///< The floor pose below is known (simulated human).
+  Eigen::Vector2d p_Base_m = Eigen::Vector2d::Zero();    ///< Chest axis on the floor.
+  double heading_rad = 0.0;
+};
+
+class HumanSource {
+ public:
+  virtual ~HumanSource() = default;
+  /// The human at session time t_s (non-decreasing across calls).
+  virtual void observe(double t_s, HumanObservation& out) = 0;
+  /// Session time after which the source has nothing more to deliver (a recording that ended);
+  /// the runner ends the session there. +infinity for endless sources.
+  [[nodiscard]] virtual double end_time_s() const { return std::numeric_limits<double>::infinity(); }
+};
+
+}  // namespace dynzone::sim

@@ -1,0 +1,79 @@
+#include "sim/recorded_human.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace dynzone::sim {
+namespace {
+
+safety::Capsule transformed(const safety::Capsule& c, const Eigen::Isometry3d& X) {
+  return {{X * c.axis.a_m, X * c.axis.b_m}, c.radius_m};
+}
+
+}  // namespace
+
+RecordedHuman::RecordedHuman(const perception::SkeletonSession& session, const RecordedHumanParams& params) : params_(params) {
+  params_.body.validate();
+  if (session.skeletons.empty()) throw std::invalid_argument("the session holds no valid skeleton list");
+  const std::int64_t t0_us = session.skeletons.front().log_utime_us;
+  frames_.reserve(session.skeletons.size());
+  for (size_t i = 0; i < session.skeletons.size(); ++i) {
+    const perception::SessionSkeletons& s = session.skeletons[i];
+    const perception::SkeletonList& list = s.list;
+    Frame f;
+    f.receipt_s = 1e-6 * static_cast<double>(s.log_utime_us - t0_us);
+    if (!frames_.empty() && f.receipt_s < frames_.back().receipt_s)
+      throw std::invalid_argument("skeleton list " + std::to_string(i) + ": log time goes back by " +
+                                  std::to_string(frames_.back().receipt_s - f.receipt_s) + " s");
+    const std::int64_t latency_us = list.capture_utime_us > 0 ? list.utime_us - list.capture_utime_us : 0;
+    f.capture_s = f.receipt_s - 1e-6 * static_cast<double>(std::max<std::int64_t>(latency_us, 0));
+    const bool in_base = list.frame_id == perception::kBaseFrameId;
+    if (!in_base && !params_.X_BaseCamera)
+      throw std::invalid_argument("skeleton list " + std::to_string(i) + " is in frame '" + list.frame_id + "', not '" +
+                                  std::string(perception::kBaseFrameId) +
+                                  "': a calibration (X_BaseCamera) is needed to place it in the robot base frame");
+    const Eigen::Isometry3d X = in_base ? Eigen::Isometry3d::Identity() : *params_.X_BaseCamera;
+    if (list.bodies.size() * perception::kNumHumanCapsules > static_cast<size_t>(safety::kMaxHumanCapsules))
+      throw std::invalid_argument("skeleton list " + std::to_string(i) + " holds " + std::to_string(list.bodies.size()) +
+                                  " people, more than the supervisor's " + std::to_string(safety::kMaxHumanCapsules / 6));
+    max_people_ = std::max(max_people_, static_cast<int>(list.bodies.size()));
+    for (const perception::Skeleton& body : list.bodies) {
+      perception::HumanCapsules person;
+      if (!perception::human_capsules_from_skeleton(body, params_.body, person)) {
+        f.placeable = false;
+        continue;
+      }
+      for (const safety::Capsule& c : person.capsules) f.capsules.capsules[f.capsules.count++] = transformed(c, X);
+    }
+    if (!f.placeable) ++unplaceable_;
+    frames_.push_back(f);
+  }
+  const double n = static_cast<double>(frames_.size());
+  period_s_ = frames_.size() > 1 ? duration_s() * n / (n - 1.0) : 1.0 / 30.0;
+}
+
+double RecordedHuman::end_time_s() const {
+  return params_.loop ? std::numeric_limits<double>::infinity() : period_s_;
+}
+
+void RecordedHuman::observe(double t_s, HumanObservation& out) {
+  out.has_floor_pose = false;
+  if (t_s < 0.0) {
+    out.input.known = false;
+    return;
+  }
+  const long lap = params_.loop ? static_cast<long>(std::floor(t_s / period_s_)) : 0;
+  const double t_lap = t_s - static_cast<double>(lap) * period_s_;
+  if (lap != lap_) {
+    lap_ = lap;
+    cursor_ = 0;
+  }
+  while (cursor_ + 1 < frames_.size() && frames_[cursor_ + 1].receipt_s <= t_lap) ++cursor_;
+  const Frame& f = frames_[cursor_];
+  out.input.known = f.placeable;
+  out.input.age_s = t_lap - f.capture_s;
+  out.input.capsules = f.capsules;
+}
+
+}  // namespace dynzone::sim
