@@ -215,14 +215,20 @@ TEST(OverlaySink, ScenesGoingBackInTimeAreSkipped) {
   EXPECT_EQ(s.video_frames, 3);
 }
 
-// Raw bytes of every message on one channel.
+// Raw bytes of every message on one channel. Subscribed through liblcm's C API: UBSan's vptr
+// check rejects the C++ wrapper's untyped member-function subscription (lcm-cpp-impl.hpp:108,
+// LCM 1.3.1) in the sanitizer build.
 struct Collector {
   std::mutex mutex;
   std::vector<std::vector<std::uint8_t>> messages;
-  void on_message(const lcm::ReceiveBuffer* buffer, const std::string& /*channel*/) {
+  static void on_message(const lcm_recv_buf_t* buffer, const char* /*channel*/, void* self) {
+    auto& collector = *static_cast<Collector*>(self);
     const auto* bytes = static_cast<const std::uint8_t*>(buffer->data);
-    const std::lock_guard lock(mutex);
-    messages.emplace_back(bytes, bytes + buffer->data_size);
+    const std::lock_guard lock(collector.mutex);
+    collector.messages.emplace_back(bytes, bytes + buffer->data_size);
+  }
+  lcm_subscription_t* subscribe(lcm::LCM& lcm, const std::string& channel) {
+    return lcm_subscribe(lcm.getUnderlyingLCM(), channel.c_str(), &Collector::on_message, this);
   }
   size_t size() {
     const std::lock_guard lock(mutex);
@@ -238,14 +244,14 @@ constexpr const char* kStreamUrl = "udpm://239.255.76.67:7675?ttl=0";
 std::string multicast_probe(lcm::LCM& subscriber, const std::string& channel) {
   if (!subscriber.good()) return std::string("cannot open ") + kStreamUrl;
   Collector probe;
-  lcm::Subscription* subscription = subscriber.subscribe(channel, &Collector::on_message, &probe);
+  lcm_subscription_t* subscription = probe.subscribe(subscriber, channel);
   lcm::LCM publisher(kStreamUrl);
   const std::uint8_t bytes[4] = {1, 2, 3, 4};
   for (int attempt = 0; attempt < 10 && probe.size() == 0; ++attempt) {
     publisher.publish(channel, bytes, sizeof bytes);
     subscriber.handleTimeout(100);
   }
-  subscriber.unsubscribe(subscription);
+  lcm_unsubscribe(subscriber.getUnderlyingLCM(), subscription);
   return probe.size() > 0 ? "" : std::string("no multicast delivery on loopback for ") + kStreamUrl;
 }
 
@@ -256,7 +262,7 @@ TEST(OverlaySink, StreamImagesDecodeToTheRenderedFrameAtTheConfiguredRate) {
   if (!no_multicast.empty()) GTEST_SKIP() << no_multicast;
 
   Collector received;
-  subscriber.subscribe(channel, &Collector::on_message, &received);
+  received.subscribe(subscriber, channel);
   std::atomic<bool> stop{false};
   std::thread receiver([&] {
     while (!stop.load()) subscriber.handleTimeout(20);
