@@ -39,6 +39,7 @@ add_library(dynzone_app
   session_setup.cpp
   session_observer.cpp
   cmd_replay.cpp
+  session_video.cpp
 )
 target_include_directories(dynzone_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dynzone_app

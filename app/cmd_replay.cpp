@@ -5,6 +5,7 @@
 #include "app/cli.hpp"
 #include "app/session_observer.hpp"
 #include "app/session_setup.hpp"
+#include "app/session_video.hpp"
 #include "calibration/calibration_file.hpp"
 #include "perception/bus_recorder.hpp"
 #include "perception/event_log.hpp"
@@ -53,8 +54,10 @@ struct SessionCli {
   std::string channel = "HUMAN_SKELETONS";
   std::string out;
   bool no_plots = false;
+  SessionVideoOptions video;
 
   void add_to(CLI::App& cmd, CLI::Option*& seed_option) {
+    add_video_options(cmd, video);
     cmd.add_option("--approach", approach, "1 (optimised stop time), 2 (tentative stop times) or 3 (static ISO zones)")->capture_default_str();
     cmd.add_option("--solver", solver, "Approach 1's stop-time solver: exact or ipopt")->capture_default_str();
     CLI::Option* sc = cmd.add_option("--scenario", scenario, "way-point task file (default: the paper's Table 1, data/scenarios/table1.yaml)");
@@ -122,8 +125,23 @@ void print_summary(const sim::SimResult& r, const robot::WaypointTrajectory& tas
   if (plots_ok) std::printf("plots    %s/fig7.png (robot, zones, stops), %s/fig8.png (person and distance)\n", out.c_str(), out.c_str());
 }
 
-void finish_outputs(const robot::Model& model, const sim::SimResult& result, const sim::RunInfo& info, const sim::SimConfig& config,
-                    const robot::WaypointTrajectory& task, const std::string& out, bool plots) {
+/// Renders the recorded session (simulated clock) or finishes the live renderer, adds "video
+/// disabled" notes to the events, writes the files and prints the summary.
+void finish_outputs(const robot::Model& model, sim::SimResult& result, const sim::RunInfo& info, const sim::SimConfig& config,
+                    const robot::WaypointTrajectory& task, const std::string& out, bool plots, const SessionVideoOptions& video_options,
+                    SessionVideo* live_video) {
+  std::string video_lines;
+  if (video_options.any()) {
+    std::unique_ptr<SessionVideo> after;
+    SessionVideo* video = live_video;
+    if (!video) {
+      after = std::make_unique<SessionVideo>(model, video_options, out, false, std::to_string(info.approach) + " (" + info.solver + ")");
+      if (!result.series.control.empty()) after->render_recorded(result.series);
+      video = after.get();
+    }
+    for (const std::string& note : video->notes()) result.series.events.push_back({result.series.t_end_s, sim::EventKind::kError, note});
+    video_lines = video->finish();
+  }
   write_session_files(out, result, info);
   bool plots_ok = false;
   if (plots) {
@@ -132,6 +150,7 @@ void finish_outputs(const robot::Model& model, const sim::SimResult& result, con
     plots_ok = warning.empty();
   }
   print_summary(result, task, out, plots_ok);
+  std::fputs(video_lines.c_str(), stdout);
 }
 
 std::unique_ptr<telemetry::TelemetryPublisher> open_telemetry(const std::string& url) {
@@ -200,6 +219,11 @@ void add_replay_commands(CLI::App& app) {
     const std::string url = ro->telemetry.empty() ? (ro->realtime ? telemetry::kDefaultLcmUrl : "off") : ro->telemetry;
     std::unique_ptr<telemetry::TelemetryPublisher> publisher = open_telemetry(url);
     SessionTelemetry observer(s.config.supervisor.approach, publisher.get(), ro->realtime);
+    std::unique_ptr<SessionVideo> live_video;
+    if (ro->realtime && ro->session.video.any()) {
+      live_video = std::make_unique<SessionVideo>(model, ro->session.video, ro->session.out, true, std::to_string(s.info.approach) + " (" + s.info.solver + ")");
+      observer.on_cycle_hook = [v = live_video.get()](const sim::SessionObserver::Cycle& c) { v->offer(c); };
+    }
     sim::SessionOptions options;
     options.observer = &observer;
     options.realtime = ro->realtime;
@@ -207,10 +231,10 @@ void add_replay_commands(CLI::App& app) {
       catch_interrupts();
       options.interrupt = &g_interrupt;
     }
-    const sim::SimResult result = sim::run_session(model, task, s.config, human, options);
+    sim::SimResult result = sim::run_session(model, task, s.config, human, options);
     observer.finish();
     print_telemetry(publisher.get(), url);
-    finish_outputs(model, result, s.info, s.config, task, ro->session.out, !ro->session.no_plots);
+    finish_outputs(model, result, s.info, s.config, task, ro->session.out, !ro->session.no_plots, ro->session.video, live_video.get());
     if (result.series.end_reason == sim::EndReason::kInterrupted) std::printf("(interrupted: the outputs cover the session so far)\n");
   });
 
@@ -255,6 +279,11 @@ void add_replay_commands(CLI::App& app) {
     const std::string url = lo->telemetry.empty() ? lo->lcm_url : lo->telemetry;
     std::unique_ptr<telemetry::TelemetryPublisher> publisher = open_telemetry(url);
     SessionTelemetry observer(s.config.supervisor.approach, publisher.get(), true);
+    std::unique_ptr<SessionVideo> live_video;
+    if (lo->session.video.any()) {
+      live_video = std::make_unique<SessionVideo>(model, lo->session.video, lo->session.out, true, std::to_string(s.info.approach) + " (" + s.info.solver + ")");
+      observer.on_cycle_hook = [v = live_video.get()](const sim::SessionObserver::Cycle& c) { v->offer(c); };
+    }
     observer.inputs_rejected = [&subscriber, &human] {
       const perception::SubscriberStats st = subscriber.stats();
       return st.decode_errors + st.rejected.rejected() + human.frame_rejects();
@@ -264,7 +293,7 @@ void add_replay_commands(CLI::App& app) {
     options.realtime = true;
     catch_interrupts();
     options.interrupt = &g_interrupt;
-    const sim::SimResult result = sim::run_session(model, task, s.config, human, options);
+    sim::SimResult result = sim::run_session(model, task, s.config, human, options);
     observer.finish();
     const perception::SubscriberStats st = subscriber.stats();
     std::printf("skeletons: %lld received, %lld used, %lld did not decode, %lld rejected, %lld in an unknown frame%s%s\n",
@@ -274,7 +303,7 @@ void add_replay_commands(CLI::App& app) {
     std::printf("cycles: %lld, %lld missed their deadline, worst lateness %.4f s\n", static_cast<long long>(observer.metrics().cycles),
                 static_cast<long long>(observer.metrics().deadline_misses), observer.metrics().cycle_lateness_max_s);
     print_telemetry(publisher.get(), url);
-    finish_outputs(model, result, s.info, s.config, task, lo->session.out, !lo->session.no_plots);
+    finish_outputs(model, result, s.info, s.config, task, lo->session.out, !lo->session.no_plots, lo->session.video, live_video.get());
   });
 
   // ---- record ----

@@ -1,6 +1,7 @@
 #include "app/session_setup.hpp"
 
 #include "app/scenario.hpp"
+#include "app/session_video.hpp"
 #include "safety/task_generator.hpp"
 
 #include <cstdio>
@@ -19,6 +20,12 @@ safety::StopSolver parse_solver(const std::string& text) {
   if (text == "exact") return safety::StopSolver::kExact;
   if (text == "ipopt") return safety::StopSolver::kIpopt;
   throw std::runtime_error("--solver '" + text + "' is not a solver (exact or ipopt)");
+}
+
+void add_video_options(CLI::App& cmd, SessionVideoOptions& o) {
+  cmd.add_flag("--video", o.video, "render the session overlay (robot, zones, person) into OUT/session.mp4");
+  cmd.add_option("--stream-images", o.stream_url, "publish the overlay as JPEG bot_core.image_t on OVERLAY_IMAGE at this LCM URL");
+  cmd.add_option("--stream-rate", o.stream_rate_hz, "images per second of session time on the stream")->capture_default_str();
 }
 
 std::string TaskChoice::describe() const {

@@ -7,11 +7,17 @@
 #include "sim/metrics.hpp"
 #include "sim/sim_runner.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <cstdint>
 #include <string>
 #include <vector>
 
 namespace dynzone::app {
+
+struct SessionVideoOptions;
+/// --video, --stream-images URL, --stream-rate HZ, --video-size WxH.
+void add_video_options(CLI::App& cmd, SessionVideoOptions& options);
 
 /// "1", "2" or "3"; throws std::runtime_error naming --approach otherwise.
 safety::Approach parse_approach(const std::string& text);

@@ -1,0 +1,230 @@
+// `dynzone replay`, `dynzone record` and `dynzone live` end to end.
+//  - replay in-process: its outputs, its telemetry (through LCM's file provider) matching its
+//    events and cycles, the video, and every kind of bad input: a clear error and exit 1, or a
+//    corrupt region skipped with a warning;
+//  - record, lcm-logger and lcm-logplayer in both directions, as real processes on a UDP
+//    multicast bus (skipped, with the reason, where the host has no multicast on loopback);
+//  - live against lcm-logplayer as the tracker: no skeletons at first means "human unknown"
+//    (stale input: stop), skeletons arriving let the robot go; and SIGINT keeps the outputs.
+#include "hrc/event_t.hpp"
+#include "lcmtypes/checked_decode.hpp"
+#include "perception/event_log.hpp"
+#include "perception/skeleton_lcm.hpp"
+
+#include "tests/support/cli.hpp"
+#include "tests/support/panda.hpp"
+
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+#include <nlohmann/json.hpp>
+
+#include <signal.h>
+
+#include <chrono>
+#include <thread>
+
+namespace dynzone::app {
+namespace {
+
+using test::read_text;
+using test::run_cli;
+using test::TempDir;
+
+const std::string kSession = test::data_path("sessions/walk_131_02.lcmlog");
+
+std::map<std::string, int> count_channels(const std::string& path) {
+  const std::vector<std::uint8_t> bytes = perception::read_file_bytes(path);
+  perception::LogReader reader(bytes);
+  std::map<std::string, int> n;
+  while (auto e = reader.next()) ++n[std::string(e->channel)];
+  return n;
+}
+
+int count_lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
+
+TEST(Replay, WritesItsOutputsAndTelemetryAgreesWithThem) {
+  TempDir dir("dynzone_replay");
+  const std::string telemetry = dir / "telemetry.lcmlog";
+  const test::CliResult r =
+      run_cli({"replay", kSession, "--seed", "1", "--out", dir / "out", "--no-plots", "--video", "--telemetry", "file://" + telemetry + "?mode=w"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("The robot finished the task in"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stopped 18 times"), std::string::npos) << r.out;   // tests/golden holds the same run
+  const nlohmann::json events = nlohmann::json::parse(read_text(dir / "out/events.json"));
+  const nlohmann::json metrics = nlohmann::json::parse(read_text(dir / "out/metrics.json"));
+  EXPECT_EQ(metrics["r_stops"].get<int>(), 18);
+  const int cycles = count_lines(read_text(dir / "out/cycles.csv")) - 1;
+  EXPECT_EQ(cycles, static_cast<int>(std::llround(metrics["t_time_s"].get<double>() / 0.005)) + 1);
+  const std::map<std::string, int> channels = count_channels(telemetry);
+  EXPECT_EQ(channels.at("ROBOT_STATE"), cycles);
+  EXPECT_EQ(channels.at("SAFETY_ZONES"), cycles);
+  EXPECT_EQ(channels.at("HUMAN_CAPSULES"), cycles);
+  EXPECT_EQ(channels.at("SAFETY_EVENTS"), static_cast<int>(events.size()));
+  EXPECT_GE(channels.at("SESSION_METRICS"), 10);
+  // The video covers the session at 30 fps, and a still of the closest approach exists.
+  EXPECT_TRUE(std::filesystem::file_size(dir / "out/session.mp4") > 10000);
+  EXPECT_NE(r.out.find("(" + std::to_string(static_cast<int>(std::floor(metrics["t_time_s"].get<double>() * 30)) + 1) + " frames"),
+            std::string::npos)
+      << r.out;
+  EXPECT_TRUE(std::filesystem::exists(dir / "out/closest.png"));
+}
+
+TEST(Replay, BadInputIsAClearError) {
+  TempDir dir("dynzone_replay_bad");
+  struct Case {
+    std::vector<std::string> args;
+    int code;
+    std::string message;
+  };
+  // A log of garbage, a log whose skeletons are in a camera frame, a log with nothing on the channel.
+  test::write_text(dir / "garbage.lcmlog", std::string(5000, 'x'));
+  perception::SkeletonList list;
+  list.frame_id = "camera_color_optical_frame";
+  list.utime_us = 1;
+  std::vector<std::uint8_t> camera_log;
+  perception::append_log_event(camera_log, 0, 1, "HUMAN_SKELETONS", perception::encode_skeleton_list(list));
+  test::write_text(dir / "camera.lcmlog", std::string(camera_log.begin(), camera_log.end()));
+  const std::vector<Case> cases = {
+      {{"replay", dir / "missing.lcmlog"}, 1, "missing.lcmlog"},
+      {{"replay", dir / "garbage.lcmlog"}, 1, "holds no valid skeleton list"},
+      {{"replay", kSession, "--channel", "NOBODY"}, 1, "holds no valid skeleton list on channel NOBODY"},
+      {{"replay", dir / "camera.lcmlog", "--out", dir / "o"}, 1, "camera_color_optical_frame"},
+      {{"replay", kSession, "--approach", "4"}, 1, "--approach '4'"},
+      {{"replay", kSession, "--solver", "magic"}, 1, "--solver 'magic'"},
+      {{"replay", kSession, "--max-age", "-1"}, 1, "max_human_age_s"},
+      {{"replay", kSession, "--scenario", dir / "none.yaml"}, 1, "none.yaml"},
+      {{"replay", kSession, "--calibration", dir / "none.yaml"}, 1, "none.yaml"},
+      {{"replay", kSession, "--seed", "1", "--scenario", "x"}, 2, "excludes"},
+      {{"replay"}, 2, "session is required"},
+  };
+  for (const Case& c : cases) {
+    const test::CliResult r = run_cli(c.args);
+    EXPECT_EQ(r.code, c.code) << c.args.back() << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << "expected '" << c.message << "' in: " << r.err;
+  }
+}
+
+TEST(Replay, SkipsAndCountsACorruptRegion) {
+  TempDir dir("dynzone_replay_corrupt");
+  std::string log = read_text(kSession);
+  log[log.size() / 2 - 7] ^= 0x5a;   // somewhere inside an event: a bad message or a bad header
+  for (size_t i = 0; i < 40; ++i) log[log.size() / 3 + i] = '\0';
+  test::write_text(dir / "corrupt.lcmlog", log);
+  const test::CliResult r = run_cli({"replay", dir / "corrupt.lcmlog", "--out", dir / "out", "--no-plots"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("dynzone: warning:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("skipped"), std::string::npos) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "out/metrics.json"));
+}
+
+// ---- real processes on a multicast bus ----
+
+/// A bus of its own per test (ctest runs tests in parallel), or empty when multicast on loopback
+/// does not work here.
+std::string multicast_url(int port) {
+  const std::string url = "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
+  lcm::LCM bus(url);
+  if (!bus.good()) return "";
+  bool received = false;
+  struct Flag {
+    static void on(const lcm::ReceiveBuffer*, const std::string&, bool* f) { *f = true; }
+  };
+  bus.subscribeFunction("PROBE", &Flag::on, &received);
+  const std::uint8_t byte = 1;
+  for (int i = 0; i < 5 && !received; ++i) {
+    bus.publish("PROBE", &byte, 1);
+    bus.handleTimeout(100);
+  }
+  return received ? url : "";
+}
+
+TEST(Record, RecordsWhatLcmLogplayerPlaysAndLcmToolsReadWhatItWrites) {
+  const std::string url = multicast_url(7681);
+  if (url.empty()) GTEST_SKIP() << "no UDP multicast on loopback on this host (interfaces.md §5.2)";
+  TempDir dir("dynzone_record");
+  const std::string ours = dir / "ours.lcmlog", theirs = dir / "theirs.lcmlog";
+  // 1. lcm-logplayer -> dynzone record.
+  const pid_t recorder = test::spawn_process({test::dynzone_binary(), "record", "--out", ours, "--lcm-url", url}, dir / "rec.out", dir / "rec.err");
+  ASSERT_GT(recorder, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  const pid_t player = test::spawn_process({"lcm-logplayer", "--speed=4", "--lcm-url=" + url, kSession}, dir / "p.out", dir / "p.err");
+  ASSERT_EQ(test::wait_process(player), 0) << read_text(dir / "p.err");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));   // > one flush interval (100 ms)
+  // A crash loses at most the last flush interval: kill -9 and every event is already on disk.
+  ::kill(recorder, SIGKILL);
+  EXPECT_EQ(test::wait_process(recorder), 128 + SIGKILL);
+  const std::vector<std::uint8_t> original_bytes = perception::read_file_bytes(kSession), ours_bytes = perception::read_file_bytes(ours);
+  perception::LogReader original(original_bytes), recorded(ours_bytes);
+  int n = 0;
+  while (auto e = original.next()) {
+    auto r = recorded.next();
+    ASSERT_TRUE(r) << "the recording stops after " << n << " events";
+    EXPECT_EQ(r->channel, e->channel);
+    EXPECT_TRUE(std::equal(r->data.begin(), r->data.end(), e->data.begin(), e->data.end())) << "event " << n;
+    ++n;
+  }
+  EXPECT_EQ(n, 312);
+  EXPECT_TRUE(recorded.stats().clean()) << recorded.stats().first_problem;
+
+  // 2. lcm-logplayer plays what dynzone wrote; lcm-logger records it; dynzone replays lcm-logger's file.
+  const pid_t logger = test::spawn_process({"lcm-logger", "--lcm-url=" + url, "-q", "-f", theirs}, dir / "l.out", dir / "l.err");
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  const pid_t player2 = test::spawn_process({"lcm-logplayer", "--speed=4", "--lcm-url=" + url, ours}, dir / "p2.out", dir / "p2.err");
+  ASSERT_EQ(test::wait_process(player2), 0) << read_text(dir / "p2.err");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ::kill(logger, SIGINT);
+  test::wait_process(logger);
+  const test::CliResult r = run_cli({"replay", theirs, "--out", dir / "out", "--no-plots"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("312 skeleton lists"), std::string::npos) << r.out;
+}
+
+TEST(Live, StopsWithoutSkeletonsAndGoesWhenTheyArrive) {
+  const std::string url = multicast_url(7682);
+  if (url.empty()) GTEST_SKIP() << "no UDP multicast on loopback on this host (interfaces.md §5.2)";
+  TempDir dir("dynzone_live");
+  const pid_t live = test::spawn_process({test::dynzone_binary(), "live", "--lcm-url", url, "--telemetry", "off", "--duration", "5", "--seed",
+                                          "1", "--out", dir / "out", "--no-plots"},
+                                         dir / "live.out", dir / "live.err");
+  ASSERT_GT(live, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const pid_t player = test::spawn_process({"lcm-logplayer", "--lcm-url=" + url, kSession}, dir / "p.out", dir / "p.err");
+  ASSERT_EQ(test::wait_process(live), 0) << read_text(dir / "live.err");
+  ::kill(player, SIGINT);
+  test::wait_process(player);
+  const std::string out = read_text(dir / "live.out");
+  const nlohmann::json events = nlohmann::json::parse(read_text(dir / "out/events.json"));
+  ASSERT_GE(events.size(), 2u) << out;
+  EXPECT_EQ(events[0]["kind"], "stale_input") << out;
+  EXPECT_EQ(events[0]["text"], "no human data: human unknown");
+  EXPECT_EQ(events[0]["t_s"].get<double>(), 0.0);
+  bool restarted = false;
+  for (const auto& e : events) restarted |= e["kind"] == "restart" && e["t_s"].get<double>() > 1.0;
+  EXPECT_TRUE(restarted) << out;
+  EXPECT_NE(out.find("skeletons: "), std::string::npos) << out;
+  EXPECT_EQ(out.find("skeletons: 0 received"), std::string::npos) << out;
+}
+
+TEST(Live, RejectsBadOptions) {
+  EXPECT_EQ(run_cli({"live", "--robot", "real"}).code, 1);
+  EXPECT_EQ(run_cli({"live", "--human", "camera"}).code, 1);
+  const test::CliResult r = run_cli({"live", "--lcm-url", "nonsense://x", "--out", "/tmp/dynzone_live_bad"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("nonsense://x"), std::string::npos) << r.err;
+}
+
+TEST(Replay, RealtimeEndsCleanlyOnSigint) {
+  TempDir dir("dynzone_replay_sigint");
+  const pid_t replay = test::spawn_process({test::dynzone_binary(), "replay", kSession, "--realtime", "--telemetry", "off", "--out",
+                                            dir / "out", "--no-plots"},
+                                           dir / "r.out", dir / "r.err");
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  ::kill(replay, SIGINT);
+  EXPECT_EQ(test::wait_process(replay), 0) << read_text(dir / "r.err");
+  const std::string out = read_text(dir / "r.out");
+  EXPECT_NE(out.find("interrupted"), std::string::npos) << out;
+  EXPECT_TRUE(std::filesystem::exists(dir / "out/metrics.json"));
+}
+
+}  // namespace
+}  // namespace dynzone::app
