@@ -22,13 +22,31 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <new>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
+
+// Counts the calling thread's allocations while `counting` is set (OfferDoesNotAllocate). Every
+// other allocation of the program goes through unchanged.
+namespace {
+thread_local bool counting = false;
+thread_local long allocations = 0;
+}  // namespace
+void* operator new(std::size_t size) {
+  if (counting) ++allocations;
+  if (void* p = std::malloc(size != 0 ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+// noinline: inlined next to a new-expression, GCC 12 takes free() for a mismatched deallocation.
+[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
+[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace dynzone::app::render {
 namespace {
@@ -201,6 +219,38 @@ TEST(OverlaySink, BlockingModeWritesOneFramePerPeriodOfSessionTime) {
     EXPECT_NEAR(u, u_expected, 2.0) << "frame " << k;
   }
   std::printf("frame k vs the scene at k / fps: worst centroid error %.2f px (frames 6.4 px apart)\n", worst_px);
+}
+
+TEST(OverlaySink, OfferDoesNotAllocate) {
+  {  // the counter sees an allocation
+    allocations = 0;
+    counting = true;
+    auto probe = std::make_unique<std::vector<int>>(10);
+    counting = false;
+    ASSERT_GE(allocations, 2);
+  }
+  for (const bool drop_frames : {true, false}) {
+    OverlaySinkParams params = video_params(temp_path("no_allocation.mp4"), 320, 240, 30.0);
+    params.drop_frames = drop_frames;
+    OverlaySink sink(params);
+    std::vector<RenderScene> scenes;
+    for (int i = 0; i < 100; ++i) {
+      scenes.push_back(scene_at(i / 30.0, true));
+      scenes.back().human_capsules.resize(1 + i % kMaxHumanCapsules, scenes.back().human_capsules.front());
+      scenes.back().approach.assign(static_cast<size_t>(i) * 3, 'a');  // up to 297 characters: truncated
+    }
+    long during_offers = 0;
+    for (const RenderScene& scene : scenes) {
+      allocations = 0;
+      counting = true;
+      const bool accepted = sink.offer(scene);
+      counting = false;
+      during_offers += allocations;
+      EXPECT_TRUE(accepted);
+    }
+    EXPECT_EQ(during_offers, 0) << (drop_frames ? "dropping" : "blocking");
+    EXPECT_EQ(sink.finish().render_errors, 0);
+  }
 }
 
 TEST(OverlaySink, ScenesGoingBackInTimeAreSkipped) {
