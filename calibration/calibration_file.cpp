@@ -198,4 +198,16 @@ CameraCalibration read_calibration_file(const std::filesystem::path& path) {
   return parse_calibration(detail::read_text_file(path, "calibration file"), path.string());
 }
 
+double xi_with_calibration_m(double xi_m, const CameraCalibration& calibration) {
+  if (!(std::isfinite(xi_m) && xi_m >= 0.0)) {
+    throw std::invalid_argument("xi_m = " + std::to_string(xi_m) + " must be finite and >= 0");
+  }
+  calibration.validate("calibration");
+  return xi_m + calibration.expected_position_error_m;
+}
+
+double xi_with_calibration_file_m(double xi_m, const std::filesystem::path& path) {
+  return xi_with_calibration_m(xi_m, read_calibration_file(path));
+}
+
 }  // namespace dynzone::calibration

@@ -75,4 +75,14 @@ CameraCalibration parse_calibration(const std::string& text, const std::string& 
 /// Reads and parses a calibration file; errors name the file.
 CameraCalibration read_calibration_file(const std::filesystem::path& path);
 
+/// The uncertainty term ξ of eq. (1) (safety::SeparationParams::xi_m) for human measurements placed
+/// in the base frame with this camera: `xi_m`, the uncertainty from everything else (the tracker's
+/// own error; >= 0), plus calibration.expected_position_error_m. A worse calibration gives a larger
+/// ξ and so larger zones. `dynzone live --calibration FILE` sets
+///     params.separation.xi_m = xi_with_calibration_m(params.separation.xi_m, read_calibration_file(FILE));
+/// Throws std::invalid_argument when xi_m is negative or not finite, or the calibration is invalid.
+double xi_with_calibration_m(double xi_m, const CameraCalibration& calibration);
+/// read_calibration_file(path), then xi_with_calibration_m(); errors name the file.
+double xi_with_calibration_file_m(double xi_m, const std::filesystem::path& path);
+
 }  // namespace dynzone::calibration

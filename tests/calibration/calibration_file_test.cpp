@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <numbers>
@@ -114,6 +115,45 @@ TEST(CalibrationFile, ARaisedErrorIsAccepted) {
   CameraCalibration cal = example();
   cal.expected_position_error_m *= 2.0;  // More conservative by hand: allowed.
   EXPECT_NO_THROW(parse_calibration(calibration_yaml(cal), "cal.yaml"));
+}
+
+}  // namespace
+}  // namespace dynzone::calibration
+
+namespace dynzone::calibration {
+namespace {
+
+// What `dynzone live --calibration FILE` adds to ξ: the file's expected_position_error_m, so a
+// worse calibration (larger sigmas) gives a larger ξ. Oracle: 3 · (σ_t + d · σ_θ) by hand.
+TEST(CalibrationFile, WorseCalibrationGivesALargerXi) {
+  const std::filesystem::path dir = std::filesystem::path(DYNZONE_BINARY_DIR) / "calibration_test_tmp" / "xi";
+  std::filesystem::create_directories(dir);
+  CameraCalibration good = example();
+  good.uncertainty = {0.0004, 0.0002};
+  good.expected_position_error_m = good.uncertainty.position_error_bound_m(good.workspace_distance_m);
+  CameraCalibration worse = good;
+  worse.uncertainty = {0.0015, 0.0010};
+  worse.expected_position_error_m = worse.uncertainty.position_error_bound_m(worse.workspace_distance_m);
+  write_calibration_file(dir / "good.yaml", good);
+  write_calibration_file(dir / "worse.yaml", worse);
+
+  const double tracker_xi_m = 0.05;
+  const double xi_good_m = xi_with_calibration_file_m(tracker_xi_m, dir / "good.yaml");
+  const double xi_worse_m = xi_with_calibration_file_m(tracker_xi_m, dir / "worse.yaml");
+  EXPECT_NEAR(xi_good_m, 0.05 + 3.0 * (0.0004 + 2.5 * 0.0002), 1e-12);
+  EXPECT_NEAR(xi_worse_m, 0.05 + 3.0 * (0.0015 + 2.5 * 0.0010), 1e-12);
+  EXPECT_GT(xi_worse_m, xi_good_m);
+  // A file whose error was raised by hand (allowed: more conservative) raises ξ by the same amount.
+  CameraCalibration raised = good;
+  raised.expected_position_error_m += 0.01;
+  EXPECT_NEAR(xi_with_calibration_m(0.0, raised) - xi_with_calibration_m(0.0, good), 0.01, 1e-12);
+
+  EXPECT_NE(error_of([&] { xi_with_calibration_m(-0.001, good); }).find("xi_m = -0.001"), std::string::npos);
+  EXPECT_NE(error_of([&] { xi_with_calibration_m(std::nan(""), good); }).find("xi_m"), std::string::npos);
+  EXPECT_NE(error_of([&] { xi_with_calibration_file_m(0.0, dir / "missing.yaml"); }).find("missing.yaml"), std::string::npos);
+  CameraCalibration bad = good;
+  bad.expected_position_error_m = -1.0;
+  EXPECT_FALSE(error_of([&] { xi_with_calibration_m(0.0, bad); }).empty());
 }
 
 }  // namespace
