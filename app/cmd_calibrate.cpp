@@ -12,6 +12,8 @@
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <poll.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -181,6 +183,8 @@ struct WizardOptions {
       handeye_method, out;
   double target_sigma_deg = 0.5;
   double workspace_distance_m = 0.0;
+  double max_time_offset_ms = 20.0;
+  std::string robot_log, urdf = default_urdf_path(), robot_params = default_params_path();
   bool non_interactive = false;
 
   void add_to(CLI::App& cmd, bool wizard) {
@@ -198,6 +202,27 @@ struct WizardOptions {
     cmd.add_option("--target-sigma-deg", target_sigma_deg, "target: 1-sigma error of that orientation [deg]")->capture_default_str();
     cmd.add_option("--images", images, "folder of the extrinsics views");
     cmd.add_option("--poses", poses, "handeye: robot pose file, one X_BaseFlange per image (see docs/calibration.md)");
+    cmd.add_option("--robot-log", robot_log, "handeye: LCM log of a calibration session (robot state + images), instead of --images/--poses");
+    cmd.add_option("--status-channel", config.robot_log_params.status_channel, "handeye: channel of drake.lcmt_panda_status")
+        ->capture_default_str();
+    cmd.add_option("--image-channel", config.robot_log_params.image_channel, "handeye: channel of bot_core.image_t")
+        ->capture_default_str();
+    cmd.add_option("--max-time-offset-ms", max_time_offset_ms, "handeye log: a robot state this close to each image [ms]")
+        ->capture_default_str();
+    cmd.add_option("--rest-speed-radps", config.robot_log_params.max_joint_speed_radps,
+                   "handeye log/live: robot at rest when every |qd| is below this [rad/s]")
+        ->capture_default_str();
+    cmd.add_option("--urdf", urdf, "handeye log/live: robot URDF for the flange pose")->capture_default_str();
+    cmd.add_option("--params", robot_params, "handeye log/live: robot parameter YAML")->capture_default_str();
+    if (wizard) {
+      cmd.add_flag("--live", config.live, "handeye: capture views live from LCM (robot state + camera images)");
+      cmd.add_option("--lcm-url", config.lcm_url, "live: liblcm URL (default: LCM's, udpm://239.255.76.67:7667?ttl=0)");
+      cmd.add_flag("--auto-capture", config.auto_capture,
+                   "live: take a view whenever the robot has been at rest for --rest-time-s with the board seen");
+      cmd.add_option("--rest-time-s", config.capture_rest_s, "live: at rest this long before a view [s]")->capture_default_str();
+      cmd.add_option("--live-timeout-s", config.live_timeout_s, "live: stop when the bus is silent this long [s]")
+          ->capture_default_str();
+    }
     cmd.add_option("--handeye-method", handeye_method, "handeye: refine only from tsai|park|horaud|andreff|daniilidis (default: all)");
     cmd.add_option("--min-views", config.hand_eye.min_views, "handeye: views with the board needed")->capture_default_str();
     cmd.add_option("--workspace-distance-m", workspace_distance_m,
@@ -223,6 +248,13 @@ struct WizardOptions {
     if (set("--handeye-method")) c.hand_eye.initial_method = cal::parse_hand_eye_method(handeye_method);
     if (set("--workspace-distance-m")) c.workspace_distance_m = workspace_distance_m;
     if (set("--out")) c.output = out;
+    if (set("--robot-log")) c.robot_log = robot_log;
+    c.robot_log_params.max_time_offset_s = 1e-3 * max_time_offset_ms;
+    if (c.robot_log || c.live) c.flange_kinematics = cal::load_flange_kinematics(urdf, robot_params);
+    c.input_ready = [] {
+      pollfd stdin_fd{STDIN_FILENO, POLLIN, 0};
+      return ::poll(&stdin_fd, 1, 0) > 0;
+    };
     c.target.target_sigma_rotation_rad = target_sigma_deg / kDegPerRad;
     c.detector = detector.get();
     return c;

@@ -1,6 +1,7 @@
 #include "calibration/wizard.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <iomanip>
@@ -11,8 +12,10 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "calibration/camera_info_file.hpp"
+#include "calibration/live_feed.hpp"
 #include "calibration/detail/rotation_math.hpp"
 #include "calibration/pose_estimation.hpp"
 #include "calibration/robot_pose_file.hpp"
@@ -170,8 +173,19 @@ class Session {
     if (method_ == Method::kHandEye) {
       out_ << "  Move the robot so the board is seen from varied orientations: tilt the flange up to ~30-45 deg\n"
               "  about different axes, both directions, keeping the board large in the image. One image per pose.\n";
+      if (config_.robot_log) {
+        add_robot_log(*config_.robot_log);
+        if (!enough_views()) out_ << "  warning: fewer or less varied views than recommended; the error bound reflects it\n";
+        return;
+      }
+      if (config_.live) {
+        capture_live();
+        if (!enough_views()) out_ << "  warning: fewer or less varied views than recommended; the error bound reflects it\n";
+        return;
+      }
       if (config_.poses) load_poses(*config_.poses);
     } else {
+      if (config_.robot_log || config_.live) throw std::invalid_argument("--robot-log and --live need --method handeye");
       out_ << "  Keep the camera and the board still; " << config_.recommended_target_views
            << " images average out image noise.\n";
     }
@@ -244,16 +258,171 @@ class Session {
     return poses_[next_pose_++].X_BaseFlange;
   }
 
+  // A recorded calibration session: one view per rest period of the robot (robot_log.hpp).
+  void add_robot_log(const std::filesystem::path& path) {
+    const RobotLogViews log = read_robot_log_file(path, config_.robot_log_params, config_.flange_kinematics);
+    out_ << "  " << path.string() << ": " << count_of(log.image_events, "image") << " on '"
+         << config_.robot_log_params.image_channel << "', " << count_of(log.status_events, "robot state") << " on '"
+         << config_.robot_log_params.status_channel << "'; " << count_of(static_cast<int>(log.views.size()), "robot pose")
+         << " at rest with an image";
+    if (log.same_pose_images > 0) out_ << " (" << log.same_pose_images << " more images of the same poses not used)";
+    out_ << "\n";
+    if (!log.note.empty()) out_ << "  note: " << log.note << "\n";
+    for (const auto& s : log.skipped) out_ << "  skipped '" << s.view << "': " << s.reason << "\n";
+    for (const auto& view : log.views) add_image_view(view.name, view.image, view.X_BaseFlange);
+    if (usable_views() < minimum_views()) {
+      std::string why;
+      for (std::size_t i = 0; i < log.skipped.size() && i < 3; ++i) {
+        why += "; '" + log.skipped[i].view + "': " + log.skipped[i].reason;
+      }
+      if (log.skipped.size() > 3) why += "; and " + std::to_string(log.skipped.size() - 3) + " more";
+      throw std::runtime_error("robot log '" + path.string() + "': only " + std::to_string(usable_views()) + " of " +
+                               std::to_string(log.image_events) + " images give a view with the board at a robot pose at rest (need " +
+                               std::to_string(minimum_views()) + ")" + why);
+    }
+  }
+
+  bool line_ready() {
+    if (config_.input_ready) return config_.input_ready();
+    return in_.rdbuf() != nullptr && in_.rdbuf()->in_avail() > 0;
+  }
+
+  // Live views over LCM until enough (auto), 'done' (interactive) or a silent bus.
+  void capture_live() {
+    using Clock = std::chrono::steady_clock;
+    LiveFeedParams p;
+    p.lcm_url = config_.lcm_url;
+    p.status_channel = config_.robot_log_params.status_channel;
+    p.image_channel = config_.robot_log_params.image_channel;
+    p.max_joint_speed_radps = config_.robot_log_params.max_joint_speed_radps;
+    p.num_joints = config_.flange_kinematics.num_joints;
+    LiveFeed feed(p);
+    out_ << "  live on " << (p.lcm_url.empty() ? std::string("the default LCM bus") : p.lcm_url) << ": robot state on '"
+         << p.status_channel << "', images on '" << p.image_channel << "'\n";
+    if (config_.auto_capture) {
+      out_ << "  a view is taken each time the robot has been at rest for " << fixed(config_.capture_rest_s, 1)
+           << " s with the board in view; then move it to the next pose\n";
+    }
+    if (config_.interactive) out_ << "  move the robot, let it stop, press Enter to take a view; type 'done' when finished\n";
+
+    const auto rest_us = static_cast<std::int64_t>(std::llround(config_.capture_rest_s * 1e6));
+    std::int64_t image_sequence = 0;
+    std::optional<LiveImage> latest;
+    std::vector<TagDetection> detections;
+    BoardObservation observation;
+    std::optional<std::int64_t> captured_rest_start_us;
+    std::optional<std::int64_t> first_utime_us;
+    bool pending = false;
+    auto last_report = Clock::now() - std::chrono::seconds(2);
+    for (;;) {
+      const LiveSnapshot s = feed.snapshot();
+      if (s.has_state && !first_utime_us) first_utime_us = s.state_utime_us;
+      bool fresh = false;
+      if (auto image = feed.newest_image(image_sequence)) {
+        image_sequence = image->sequence;
+        if (image->image.width_px != intrinsics_.width_px || image->image.height_px != intrinsics_.height_px) {
+          throw std::runtime_error("live image on '" + p.image_channel + "' is " + std::to_string(image->image.width_px) + "x" +
+                                   std::to_string(image->image.height_px) + " but the intrinsics are for " +
+                                   std::to_string(intrinsics_.width_px) + "x" + std::to_string(intrinsics_.height_px));
+        }
+        detections = detector_->detect(image->image);
+        observation = observe_tag_board(board_, detections);
+        latest = std::move(image);
+        fresh = true;
+      }
+      if (s.seconds_since_message > config_.live_timeout_s) {
+        const std::string silent = "no message on '" + p.status_channel + "' or '" + p.image_channel + "' for " +
+                                   fixed(config_.live_timeout_s, 1) + " s (" + std::to_string(s.states) + " states, " +
+                                   std::to_string(s.images) + " images received";
+        if (usable_views() >= minimum_views()) {
+          out_ << "  " << silent << "); solving with the " << count_of(usable_views(), "view") << " taken\n";
+          return;
+        }
+        throw std::runtime_error("calibrate --live: " + silent + (s.bad_messages > 0 ? "; last bad message: " + s.last_problem : "") +
+                                 "); " + std::to_string(usable_views()) + " views taken, need " + std::to_string(minimum_views()));
+      }
+      const bool board = latest && observation.points_Board.size() >= 4;
+      const bool settled = s.has_state && s.at_rest && latest && latest->utime_us >= s.rest_start_utime_us + rest_us;
+      const bool new_pose = !captured_rest_start_us || *captured_rest_start_us != s.rest_start_utime_us;
+      if (Clock::now() - last_report >= std::chrono::seconds(1)) {
+        last_report = Clock::now();
+        report_live(s, latest ? &observation : nullptr, first_utime_us.value_or(0), new_pose);
+      }
+      if (board && settled && new_pose && (config_.auto_capture || pending)) {
+        const std::string name = "live view at t " + fixed(1e-6 * static_cast<double>(latest->utime_us - first_utime_us.value_or(0)), 2) + " s";
+        add_observed_view(name, detections, config_.flange_kinematics.X_BaseFlange(s.q_rad));
+        captured_rest_start_us = s.rest_start_utime_us;
+        pending = false;
+        if (config_.auto_capture && !config_.interactive && enough_views()) return;
+        continue;
+      }
+      if (config_.interactive && !pending && line_ready()) {
+        std::string line;
+        if (!std::getline(in_, line)) throw std::runtime_error("calibrate wizard: input ended while capturing live views");
+        const auto first = line.find_first_not_of(" \t\r");
+        line = first == std::string::npos ? "" : line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
+        if (line == "done") {
+          if (usable_views() >= minimum_views()) return;
+          out_ << "  need at least " << minimum_views() << " views with the board, have " << usable_views() << "\n";
+        } else if (line.empty()) {
+          pending = true;
+          out_ << "  taking a view as soon as the robot is at rest (" << fixed(config_.capture_rest_s, 1)
+               << " s) at a new pose with the board in view\n";
+        } else {
+          out_ << "  press Enter to take a view, or type 'done'\n";
+        }
+        continue;
+      }
+      if (!fresh) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+
+  void report_live(const LiveSnapshot& s, const BoardObservation* observation, std::int64_t first_utime_us, bool new_pose) {
+    out_ << "  live: ";
+    if (!s.has_state) {
+      out_ << "no robot state yet";
+    } else {
+      out_ << "t " << fixed(1e-6 * static_cast<double>(s.state_utime_us - first_utime_us), 1) << " s, q [";
+      for (Eigen::Index i = 0; i < s.q_rad.size(); ++i) out_ << (i ? " " : "") << fixed(s.q_rad[i], 3);
+      out_ << "] rad, ";
+      if (s.at_rest) {
+        out_ << "at rest " << fixed(s.at_rest_s, 1) << " s" << (new_pose ? "" : " (pose already taken: move on)");
+      } else {
+        out_ << "moving (|qd| " << fixed(s.max_joint_speed_radps, 3) << " rad/s)";
+      }
+    }
+    out_ << "; camera: ";
+    if (observation == nullptr) {
+      out_ << "no image yet";
+    } else if (observation->points_Board.size() < 4) {
+      out_ << "board not found";
+    } else {
+      const TargetPose pose = estimate_board_pose(*observation, intrinsics_);
+      out_ << observation->tags_found << " of " << board_.tags.size() << " board tags, edge "
+           << fixed(observation->mean_tag_edge_px, 0) << " px, at " << fixed(pose.X_CameraTarget.translation().norm(), 2) << " m";
+    }
+    out_ << "; " << count_of(usable_views(), "view");
+    if (s.bad_messages > 0) out_ << "; " << s.bad_messages << " bad messages, last: " << s.last_problem;
+    out_ << "\n";
+  }
+
   // Non-interactive: errors propagate. Interactive: prompt_views() reports them and goes on.
   void add_view_reporting(const std::filesystem::path& path, const Eigen::Isometry3d& X_BaseFlange) {
-    const std::string name = path.filename().string();
-    const GrayImage image = load_gray_image(path);
+    add_image_view(path.filename().string(), load_gray_image(path), X_BaseFlange, path.string());
+  }
+
+  void add_image_view(const std::string& name, const GrayImage& image, const Eigen::Isometry3d& X_BaseFlange,
+                      const std::string& where = {}) {
     if (image.width_px != intrinsics_.width_px || image.height_px != intrinsics_.height_px) {
-      throw std::runtime_error("view '" + path.string() + "' is " + std::to_string(image.width_px) + "x" +
+      throw std::runtime_error("view '" + (where.empty() ? name : where) + "' is " + std::to_string(image.width_px) + "x" +
                                std::to_string(image.height_px) + " but the intrinsics are for " +
                                std::to_string(intrinsics_.width_px) + "x" + std::to_string(intrinsics_.height_px));
     }
-    const std::vector<TagDetection> detections = detector_->detect(image);
+    add_observed_view(name, detector_->detect(image), X_BaseFlange);
+  }
+
+  void add_observed_view(const std::string& name, const std::vector<TagDetection>& detections,
+                         const Eigen::Isometry3d& X_BaseFlange) {
     const BoardObservation obs = observe_tag_board(board_, detections);
     views_.push_back({name, obs, X_BaseFlange});
     out_ << "  view " << views_.size() << " '" << name << "': ";
@@ -446,6 +615,19 @@ void WizardConfig::validate() const {
   }
   if (recommended_hand_eye_views < 3) throw std::invalid_argument("recommended_hand_eye_views must be >= 3");
   if (recommended_target_views < 1) throw std::invalid_argument("recommended_target_views must be >= 1");
+  const int hand_eye_sources = (images || poses ? 1 : 0) + (robot_log ? 1 : 0) + (live ? 1 : 0);
+  if (hand_eye_sources > 1) {
+    throw std::invalid_argument("give views by one of --images (with --poses), --robot-log or --live");
+  }
+  if ((robot_log || live) && !flange_kinematics.X_BaseFlange) {
+    throw std::invalid_argument("--robot-log and --live need the robot's forward kinematics (WizardConfig::flange_kinematics)");
+  }
+  if (live && !interactive && !auto_capture) {
+    throw std::invalid_argument("--live without --auto-capture needs the interactive wizard (someone to press Enter)");
+  }
+  if (!(capture_rest_s > 0.0)) throw std::invalid_argument("--rest-time-s = " + std::to_string(capture_rest_s) + " must be > 0");
+  if (!(live_timeout_s > 0.0)) throw std::invalid_argument("--live-timeout-s = " + std::to_string(live_timeout_s) + " must be > 0");
+  robot_log_params.validate();
   intrinsics_params.validate();
   detector.validate();
   target.validate();

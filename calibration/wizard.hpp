@@ -10,9 +10,19 @@
 // workspace distance — the value the supervisor adds to ξ. Non-interactive mode takes everything
 // from the configuration (flags and files) and fails with the missing flag's name instead of asking.
 //
+// Hand-eye views come from one of three sources: image files with a robot pose file (--images,
+// --poses); a recorded calibration session, an LCM log of robot states and camera images
+// (--robot-log, robot_log.hpp); or the live LCM bus (--live, live_feed.hpp). Live, the wizard
+// shows the newest robot state and tag detection about once a second and takes a view when the
+// person presses Enter (interactive) or by itself (--auto-capture) once the robot has been at rest
+// for capture_rest_s with the board detected; one view per rest period, so the robot must move
+// between views. It stops at "enough views" (auto), at 'done' (interactive), or when the bus is
+// silent for live_timeout_s (an error with fewer than min_views views).
+//
 // The streams are parameters so tests drive the interactive mode with a script of answers.
 
 #include <filesystem>
+#include <functional>
 #include <iosfwd>
 #include <optional>
 #include <string>
@@ -20,6 +30,7 @@
 #include "calibration/calibration_file.hpp"
 #include "calibration/extrinsics.hpp"
 #include "calibration/intrinsics_calibration.hpp"
+#include "calibration/robot_log.hpp"
 #include "calibration/tag_detector.hpp"
 
 namespace dynzone::calibration {
@@ -48,6 +59,19 @@ struct WizardConfig {
   KnownTargetParams target;                            ///< [--target-sigma-m, --target-sigma-deg]
   std::optional<std::filesystem::path> images;         ///< [--images] folder of extrinsics views.
   std::optional<std::filesystem::path> poses;          ///< [--poses] robot pose file (hand-eye).
+  std::optional<std::filesystem::path> robot_log;      ///< [--robot-log] calibration session log (hand-eye).
+  /// [--status-channel, --image-channel]; also the live channels and at-rest threshold.
+  RobotLogParams robot_log_params;
+  bool live = false;                                   ///< [--live] views from the LCM bus (hand-eye).
+  std::string lcm_url;                                 ///< [--lcm-url]; empty = liblcm's default.
+  bool auto_capture = false;                           ///< [--auto-capture] live: take views without Enter.
+  double capture_rest_s = 1.0;                         ///< [--rest-time-s] live: at rest this long before a view.
+  double live_timeout_s = 10.0;                        ///< [--live-timeout-s] live: bus silent this long ends capture.
+  /// Forward kinematics for --robot-log and --live; the app sets it from data/robots/panda.*.
+  FlangeKinematics flange_kinematics;
+  /// Live, interactive: true when a line can be read from `in` without blocking (the app polls
+  /// stdin). Unset: `in`'s buffered characters decide (string streams in tests).
+  std::function<bool()> input_ready;
   HandEyeParams hand_eye;                              ///< [--handeye-method]
   int recommended_hand_eye_views = 12;                 ///< "Enough views" needs this many …
   double recommended_rotation_rad = 0.5236;            ///< … a largest relative rotation of 30° …
