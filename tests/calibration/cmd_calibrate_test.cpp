@@ -164,3 +164,67 @@ provenance: {method: target, views: 1, date_utc: "2024-01-01T00:00:00Z", details
 
 }  // namespace
 }  // namespace dynzone::app
+
+#include "tests/calibration/synthetic_session.hpp"
+
+namespace dynzone::app {
+namespace {
+
+// --robot-log end to end: the session log of a small synthetic session gives a calibration file;
+// a corrupt log and an empty image channel exit 1 naming the log.
+TEST(CalibrateCommand, ExtrinsicsFromARobotLog) {
+  cal::testing::SessionSpec spec;
+  spec.poses = 6;
+  spec.seed = 12;
+  spec.camera = cal::testing::vga_camera();
+  spec.camera_distance_m = 0.7;
+  spec.status_rate_hz = 500.0;
+  spec.status_channel = "ARM";
+  spec.image_channel = "CAM";
+  const cal::testing::SyntheticSession session = cal::testing::make_synthetic_session(spec);
+  const fs::path dir = cal::testing::fresh_test_dir("cmd_robot_log");
+  const fs::path camera = cal::testing::write_camera_yaml(dir, session.camera);
+  const std::vector<std::uint8_t> bytes = session.log_bytes();
+  const auto write = [&](const fs::path& path, const std::vector<std::uint8_t>& data) {
+    std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(data.data()), static_cast<std::streamsize>(data.size()));
+  };
+  write(dir / "session.lcmlog", bytes);
+  const CommandResult ok = dynzone({"calibrate", "extrinsics", "--intrinsics", camera.string(), "--method", "handeye", "--board",
+                                    "taggrid:2x2:0.07:0.014", "--robot-log", (dir / "session.lcmlog").string(), "--status-channel",
+                                    "ARM", "--image-channel", "CAM", "--out", (dir / "calibration.yaml").string()});
+  ASSERT_EQ(ok.code, 0) << ok.out << ok.err;
+  EXPECT_NE(ok.out.find("6 robot poses at rest with an image"), std::string::npos) << ok.out;
+  const cal::CameraCalibration c = cal::read_calibration_file(dir / "calibration.yaml");
+  EXPECT_EQ(c.provenance.views, 6);
+  EXPECT_LT(cal::testing::pose_error(c.X_BaseCamera, session.X_BaseCamera).translation_m, 0.005);
+
+  std::vector<std::uint8_t> corrupt = bytes;
+  // The log opens with states of 28 + 3 + 486 bytes: break the sync word of the fourth event's header.
+  const std::size_t event3 = 3 * (28 + 3 + session.events[0].data.size());
+  for (std::size_t i = event3; i < event3 + 4; ++i) corrupt[i] = 0;
+  write(dir / "corrupt.lcmlog", corrupt);
+  const CommandResult bad = dynzone({"calibrate", "extrinsics", "--intrinsics", camera.string(), "--method", "handeye", "--board",
+                                     "taggrid:2x2:0.07:0.014", "--robot-log", (dir / "corrupt.lcmlog").string(), "--status-channel",
+                                     "ARM", "--image-channel", "CAM", "--out", (dir / "x.yaml").string()});
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.err.find("dynzone: error: robot log '" + (dir / "corrupt.lcmlog").string() + "' is corrupt"), std::string::npos)
+      << bad.err;
+  const CommandResult channel = dynzone({"calibrate", "extrinsics", "--intrinsics", camera.string(), "--method", "handeye", "--board",
+                                         "taggrid:2x2:0.07:0.014", "--robot-log", (dir / "session.lcmlog").string(), "--out",
+                                         (dir / "x.yaml").string()});
+  EXPECT_EQ(channel.code, 1);
+  EXPECT_NE(channel.err.find("has no images on channel 'CAMERA' (channels in the log: ARM ("), std::string::npos) << channel.err;
+  EXPECT_FALSE(fs::exists(dir / "x.yaml"));
+}
+
+TEST(CalibrateCommand, LiveWithoutSomeoneToPressEnterIsAnError) {
+  const fs::path dir = cal::testing::fresh_test_dir("cmd_live");
+  const fs::path camera = cal::testing::write_camera_yaml(dir, cal::testing::vga_camera());
+  const CommandResult r = dynzone({"calibrate", "wizard", "--non-interactive", "--intrinsics", camera.string(), "--method", "handeye",
+                                   "--board", "taggrid:2x2:0.07:0.014", "--live", "--out", (dir / "x.yaml").string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--live without --auto-capture needs the interactive wizard"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace dynzone::app
