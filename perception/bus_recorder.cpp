@@ -18,7 +18,10 @@ struct Recording {
   std::exception_ptr error;  // a write error, rethrown outside LCM's C callback
   explicit Recording(const std::string& path) : writer(path) {}
 
-  static void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel, Recording* self) {
+  // liblcm's C callback: the C++ wrapper's subscriptions fail UBSan's vptr check (LCM 1.3.1).
+  static void on_message(const lcm_recv_buf_t* rbuf, const char* channel_name, void* user) {
+    auto* self = static_cast<Recording*>(user);
+    const std::string channel(channel_name);
     if (self->error) return;
     const std::span<const std::uint8_t> bytes(static_cast<const std::uint8_t*>(rbuf->data), rbuf->data_size);
     try {
@@ -47,7 +50,7 @@ RecorderStats record_bus(const RecorderParams& params, const std::string& path, 
   lcm::LCM bus(params.lcm_url);
   if (!bus.good()) throw std::runtime_error("cannot open the LCM bus '" + params.lcm_url + "'");
   Recording rec(path);
-  bus.subscribeFunction(params.channels, &Recording::on_message, &rec);
+  lcm_subscribe(bus.getUnderlyingLCM(), params.channels.c_str(), &Recording::on_message, &rec);
   using Clock = std::chrono::steady_clock;
   const Clock::time_point begin = Clock::now();
   Clock::time_point last_flush = begin;

@@ -27,9 +27,10 @@ struct SkeletonSubscriber::Impl {
 
   Impl(const std::string& url, const SkeletonLimits& l) : limits(l), bus(url) {}
 
-  static void on_message(const lcm::ReceiveBuffer* rbuf, const std::string&, Impl* self) { self->handle(rbuf); }
+  // liblcm's C callback: the C++ wrapper's subscriptions fail UBSan's vptr check (LCM 1.3.1).
+  static void on_message(const lcm_recv_buf_t* rbuf, const char*, void* self) { static_cast<Impl*>(self)->handle(rbuf); }
 
-  void handle(const lcm::ReceiveBuffer* rbuf) {
+  void handle(const lcm_recv_buf_t* rbuf) {
     const auto now = std::chrono::steady_clock::now();
     const std::span<const std::uint8_t> bytes(static_cast<const std::uint8_t*>(rbuf->data), rbuf->data_size);
     const SkeletonDecode d = decode_skeleton_list(bytes, decoded);
@@ -66,7 +67,7 @@ SkeletonSubscriber::SkeletonSubscriber(const std::string& lcm_url, const std::st
   if (!impl_->bus.good()) throw std::runtime_error("cannot open the LCM bus '" + lcm_url + "'");
   impl_->newest.bodies.reserve(static_cast<size_t>(limits.max_bodies));
   impl_->decoded.bodies.reserve(static_cast<size_t>(limits.max_bodies));
-  impl_->bus.subscribeFunction(channel, &Impl::on_message, impl_.get());
+  lcm_subscribe(impl_->bus.getUnderlyingLCM(), channel.c_str(), &Impl::on_message, impl_.get());
   impl_->thread = std::thread([impl = impl_.get()] { impl->run(); });
 }
 

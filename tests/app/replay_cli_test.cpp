@@ -126,10 +126,10 @@ std::string multicast_url(int port) {
   lcm::LCM bus(url);
   if (!bus.good()) return "";
   bool received = false;
-  struct Flag {
-    static void on(const lcm::ReceiveBuffer*, const std::string&, bool* f) { *f = true; }
+  struct Flag {  // liblcm's C API: the C++ wrapper's subscriptions fail UBSan's vptr check (LCM 1.3.1)
+    static void on(const lcm_recv_buf_t*, const char*, void* f) { *static_cast<bool*>(f) = true; }
   };
-  bus.subscribeFunction("PROBE", &Flag::on, &received);
+  lcm_subscribe(bus.getUnderlyingLCM(), "PROBE", &Flag::on, &received);
   const std::uint8_t byte = 1;
   for (int i = 0; i < 5 && !received; ++i) {
     bus.publish("PROBE", &byte, 1);
