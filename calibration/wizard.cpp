@@ -29,6 +29,8 @@ enum class Method { kTarget, kHandEye };
 constexpr double kSmallTagEdge_px = 60.0;     // Below: pose noise grows fast (interface notes §6.3).
 constexpr double kHighReprojection_px = 1.0;  // Above: wrong tag size or intrinsics, or a misdetection.
 constexpr double kWeakMargin = 30.0;          // Below: blur or poor lighting.
+constexpr double kSamePose_m = 0.002;         // Live: a flange this close to the last view's …
+constexpr double kSamePose_rad = 0.0087;      // … and turned less than 0.5 deg is the same pose.
 
 double deg(double rad) { return rad * 180.0 / std::numbers::pi; }
 
@@ -306,6 +308,7 @@ class Session {
     if (config_.interactive) out_ << "  move the robot, let it stop, press Enter to take a view; type 'done' when finished\n";
 
     const auto rest_us = static_cast<std::int64_t>(std::llround(config_.capture_rest_s * 1e6));
+    const auto offset_us = static_cast<std::int64_t>(std::llround(config_.robot_log_params.max_time_offset_s * 1e6));
     std::int64_t image_sequence = 0;
     std::optional<LiveImage> latest;
     std::vector<TagDetection> detections;
@@ -342,8 +345,12 @@ class Session {
                                  "); " + std::to_string(usable_views()) + " views taken, need " + std::to_string(minimum_views()));
       }
       const bool board = latest && observation.points_Board.size() >= 4;
-      const bool settled = s.has_state && s.at_rest && latest && latest->utime_us >= s.rest_start_utime_us + rest_us;
-      const bool new_pose = !captured_rest_start_us || *captured_rest_start_us != s.rest_start_utime_us;
+      // The image lies in the rest period the state knows of: taken rest_us after the robot stopped
+      // and not after the newest state (else it may show the robot moving again; wait for a newer state).
+      const bool settled = s.has_state && s.at_rest && latest && latest->utime_us >= s.rest_start_utime_us + rest_us &&
+                           latest->utime_us <= s.state_utime_us + offset_us;
+      const bool new_pose = (!captured_rest_start_us || *captured_rest_start_us != s.rest_start_utime_us) &&
+                            !(s.has_state && same_as_last_view(config_.flange_kinematics.X_BaseFlange(s.q_rad)));
       if (Clock::now() - last_report >= std::chrono::seconds(1)) {
         last_report = Clock::now();
         report_live(s, latest ? &observation : nullptr, first_utime_us.value_or(0), new_pose);
@@ -375,6 +382,14 @@ class Session {
       }
       if (!fresh) std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
+  }
+
+  // A rest period at the pose of the last view (the robot twitched but did not move on).
+  bool same_as_last_view(const Eigen::Isometry3d& X_BaseFlange) const {
+    if (views_.empty()) return false;
+    const Eigen::Isometry3d& last = views_.back().X_BaseFlange;
+    return (last.translation() - X_BaseFlange.translation()).norm() < kSamePose_m &&
+           detail::rotation_angle_between_rad(last.linear(), X_BaseFlange.linear()) < kSamePose_rad;
   }
 
   void report_live(const LiveSnapshot& s, const BoardObservation* observation, std::int64_t first_utime_us, bool new_pose) {

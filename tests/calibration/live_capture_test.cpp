@@ -147,7 +147,7 @@ TEST(LiveCapture, AutoCaptureFromLcmLogplayerUntilEnoughViews) {
   std::istringstream in;
   std::ostringstream out;
   const auto t0 = std::chrono::steady_clock::now();
-  Child player = play(log, 2.0);
+  Child player = play(log, 1.5);
   const CameraCalibration cal = run_wizard(config, in, out);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   player.stop();
