@@ -1,8 +1,15 @@
 #include "calibration/robot_log.hpp"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -192,8 +199,24 @@ RobotLogViews read_robot_log(std::span<const std::uint8_t> log, const std::strin
 
 RobotLogViews read_robot_log_file(const std::filesystem::path& path, const RobotLogParams& params,
                                   const FlangeKinematics& kinematics) {
-  const std::vector<std::uint8_t> bytes = perception::read_file_bytes(path.string());
-  return read_robot_log(bytes, path.string(), params, kinematics);
+  // Mapped, not read: a session with a 30 Hz raw camera is gigabytes, and only one image per rest
+  // period is ever decoded.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error("robot log '" + path.string() + "' cannot be opened: " + std::strerror(errno));
+  struct stat info {};
+  if (::fstat(fd, &info) != 0 || !S_ISREG(info.st_mode)) {
+    ::close(fd);
+    throw std::runtime_error("robot log '" + path.string() + "' is not a regular file");
+  }
+  const auto size = static_cast<std::size_t>(info.st_size);
+  void* mapped = size == 0 ? nullptr : ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+  ::close(fd);
+  if (mapped == MAP_FAILED) throw std::runtime_error("robot log '" + path.string() + "' cannot be mapped: " + std::strerror(errno));
+  const std::unique_ptr<void, std::function<void(void*)>> unmap(mapped, [size](void* p) {
+    if (p != nullptr) ::munmap(p, size);
+  });
+  if (mapped != nullptr) ::madvise(mapped, size, MADV_SEQUENTIAL);
+  return read_robot_log({static_cast<const std::uint8_t*>(mapped), size}, path.string(), params, kinematics);
 }
 
 }  // namespace dynzone::calibration

@@ -22,7 +22,8 @@
 // format). Too few usable views is the caller's decision (the wizard makes it an error listing the
 // skipped views).
 //
-// Setup-time code: allocates (one decoded image per rest period), not for a real-time loop.
+// Setup-time code: allocates (one decoded image per rest period), not for a real-time loop. Every
+// image is decoded once (checked) to read its utime; only the chosen ones are converted to grey.
 
 #include <Eigen/Geometry>
 
@@ -84,7 +85,8 @@ struct RobotLogViews {
 /// Reads a session from log bytes; `source` names the log in errors and view names.
 RobotLogViews read_robot_log(std::span<const std::uint8_t> log, const std::string& source, const RobotLogParams& params,
                              const FlangeKinematics& kinematics);
-/// Reads the file, then read_robot_log(); throws naming the file when it cannot be read.
+/// Maps the file (read-only, so a multi-gigabyte session is not copied into memory), then
+/// read_robot_log(); throws naming the file when it cannot be opened or mapped.
 RobotLogViews read_robot_log_file(const std::filesystem::path& path, const RobotLogParams& params,
                                   const FlangeKinematics& kinematics);
 

@@ -324,7 +324,13 @@ TEST(RobotLog, CorruptLogIsAnErrorNamingTheLog) {
   error = read_error(noise);
   EXPECT_FALSE(error.empty());
   EXPECT_NE(error.find("bad.lcmlog"), std::string::npos) << error;
-  EXPECT_NE(error_of([] { read_robot_log_file("/nonexistent/x.lcmlog", {}, panda_kinematics()); }).find("/nonexistent/x.lcmlog"),
+  EXPECT_NE(error_of([] { read_robot_log_file("/nonexistent/x.lcmlog", {}, panda_kinematics()); })
+                .find("robot log '/nonexistent/x.lcmlog' cannot be opened"),
+            std::string::npos);
+  const fs::path dir = testing::fresh_test_dir("robot_log_files");
+  EXPECT_NE(error_of([&] { read_robot_log_file(dir, {}, panda_kinematics()); }).find("is not a regular file"), std::string::npos);
+  const fs::path empty = write_log(dir, {}, "empty.lcmlog");
+  EXPECT_NE(error_of([&] { read_robot_log_file(empty, {}, panda_kinematics()); }).find("empty.lcmlog' has no images"),
             std::string::npos);
 }
 
