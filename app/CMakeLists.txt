@@ -31,7 +31,7 @@ add_library(dynzone_app
   cmd_robot.cpp
   cmd_sim.cpp
   cmd_calibrate.cpp
-  cmd_demo.cpp
+  cmd_task.cpp
   cmd_zones.cpp
   cmd_session.cpp
   cmd_render.cpp

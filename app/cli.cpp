@@ -23,7 +23,7 @@ int run(int argc, char** argv) {
   add_session_commands(app);
   add_render_commands(app);
   add_calibrate_commands(app);
-  add_demo_command(app);
+  add_task_commands(app);
   add_zones_commands(app);
   add_replay_commands(app);
   try {

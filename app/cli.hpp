@@ -25,7 +25,7 @@ void add_sim_commands(CLI::App& app);
 void add_session_commands(CLI::App& app);
 void add_render_commands(CLI::App& app);
 void add_calibrate_commands(CLI::App& app);
-void add_demo_command(CLI::App& app);
+void add_task_commands(CLI::App& app);
 void add_zones_commands(CLI::App& app);
 void add_replay_commands(CLI::App& app);
 

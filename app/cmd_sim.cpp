@@ -3,6 +3,7 @@
 // The simulation itself lives in sim/; this file parses options and prints.
 #include "app/cli.hpp"
 #include "app/session_setup.hpp"
+#include "app/session_video.hpp"
 #include "sim/campaign.hpp"
 #include "sim/plots.hpp"
 #include "sim/sim_runner.hpp"
@@ -110,6 +111,7 @@ void add_sim_commands(CLI::App& app) {
     std::uint64_t seed = 1;
     std::string scenario;
     std::string out = "sim_out";
+    SessionVideoOptions video;
   };
   auto opt = std::make_shared<SimOptions>();
   CLI::App* sim_cmd = app.add_subcommand("sim", "One simulation of the paper's test bed: Bullet Panda, simulated human, supervisor");
@@ -120,6 +122,7 @@ void add_sim_commands(CLI::App& app) {
   seed->excludes(scenario);
   sim_cmd->add_option("--out", opt->out, "output folder")->capture_default_str();
   opt->common.add_to(*sim_cmd);
+  add_video_options(*sim_cmd, opt->video);
   sim_cmd->callback([opt] {
     const robot::Model model = robot::load_model(default_urdf_path(), default_params_path());
     sim::SimConfig config;
@@ -138,7 +141,14 @@ void add_sim_commands(CLI::App& app) {
     const robot::WaypointTrajectory task(waypoints, choice.t_wp_s);
     std::printf("dynzone sim: approach %d (%s), %s, %zu way points, nominal %.1f s\n", info.approach, info.solver.c_str(),
                 choice.describe().c_str(), waypoints.size() - 1, task.duration_s());
-    const sim::SimResult result = sim::run_simulation(model, task, config);
+    sim::SimResult result = sim::run_simulation(model, task, config);
+    std::string video_lines;
+    if (opt->video.any()) {
+      SessionVideo video(model, opt->video, opt->out, false, std::to_string(info.approach) + " (" + info.solver + ")");
+      video.render_recorded(result.series);
+      for (const std::string& note : video.notes()) result.series.events.push_back({result.series.t_end_s, sim::EventKind::kError, note});
+      video_lines = video.finish();
+    }
     write_session_files(opt->out, result, info);
     print_sim_summary(result.metrics, opt->out);
     std::printf("  simulated %.2f s in %.2f s wall (%.1f x real time)\n", result.metrics.t_time_s, result.wall_time_s,
@@ -149,6 +159,7 @@ void add_sim_commands(CLI::App& app) {
       if (warning.empty()) std::printf("  plots %s/fig7.png, %s/fig8.png\n", opt->out.c_str(), opt->out.c_str());
       else std::fprintf(stderr, "dynzone: warning: %s\n", warning.c_str());
     }
+    std::fputs(video_lines.c_str(), stdout);
   });
 
   struct CampaignCliOptions {

@@ -1,6 +1,6 @@
-// `dynzone demo`: the main job on shipped data. Until the replay session runner lands it checks
-// the paper's Table 1 task and a freshly generated random task against every limit of the model
-// and prints, per segment, how close each comes to its velocity and torque limits.
+// `dynzone task check`: checks a way-point task (the paper's Table 1 by default) and a freshly
+// generated random task against every limit of the model and prints, per segment, how close each
+// comes to its velocity and torque limits and how much clearance it keeps to itself and the floor.
 #include "app/cli.hpp"
 #include "app/scenario.hpp"
 #include "robot/dynamics.hpp"
@@ -52,18 +52,20 @@ void print_task(const robot::Model& m, const std::string& title, const std::vect
 
 }  // namespace
 
-void add_demo_command(CLI::App& app) {
+void add_task_commands(CLI::App& app) {
   struct Options {
     std::string scenario = data_dir() + "/scenarios/table1.yaml";
     std::uint64_t seed = 1;
   };
   auto opt = std::make_shared<Options>();
-  CLI::App* demo = app.add_subcommand("demo", "The main job on shipped data (see README)");
+  CLI::App* task_cmd = app.add_subcommand("task", "Way-point tasks");
+  task_cmd->require_subcommand(1);
+  CLI::App* demo = task_cmd->add_subcommand("check", "Check a scenario and a random task against every limit of the model");
   demo->add_option("--scenario", opt->scenario, "way-point scenario to check")->capture_default_str();
   demo->add_option("--seed", opt->seed, "seed of the random task")->capture_default_str();
   demo->callback([opt] {
     const robot::Model m = robot::load_model(default_urdf_path(), default_params_path());
-    std::printf("dynzone demo — model '%s', %.3f kg, %d capsules\n", m.name.c_str(), m.total_mass_kg(), robot::kNumCapsules);
+    std::printf("dynzone task check — model '%s', %.3f kg, %d capsules\n", m.name.c_str(), m.total_mass_kg(), robot::kNumCapsules);
     const Scenario s = load_scenario(opt->scenario, m);
     print_task(m, "scenario '" + s.name + "' (" + opt->scenario + ")", s.waypoints_rad, s.t_wp_s);
     const auto start = std::chrono::steady_clock::now();

@@ -76,8 +76,8 @@ TEST(Cli, StaticZonesPrintEveryTerm) {
   EXPECT_NE(bad.err.find("t_stop_wc_s = 0"), std::string::npos) << bad.err;
 }
 
-TEST(Cli, DemoRunsOnTheShippedData) {
-  const Result r = run_cli({"demo", "--seed", "3"});
+TEST(Cli, TaskCheckRunsOnTheShippedData) {
+  const Result r = run_cli({"task", "check", "--seed", "3"});
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("scenario 'table1'"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("random task, seed 3"), std::string::npos);
