@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -25,10 +26,20 @@ void LiveFeedParams::validate() const {
   if (num_joints < 1) throw std::invalid_argument("num_joints = " + std::to_string(num_joints) + " must be >= 1");
 }
 
+std::string live_feed_url(const std::string& url) {
+  std::string u = url;
+  if (u.empty()) {
+    const char* env = std::getenv("LCM_DEFAULT_URL");
+    u = env != nullptr && *env != '\0' ? env : "udpm://239.255.76.67:7667?ttl=0";
+  }
+  if (u.rfind("udpm://", 0) != 0 || u.find("recv_buf_size=") != std::string::npos) return u;
+  return u + (u.find('?') == std::string::npos ? "?" : "&") + "recv_buf_size=" + std::to_string(kLiveReceiveBufferBytes);
+}
+
 struct LiveFeed::Impl {
   using Clock = std::chrono::steady_clock;
 
-  explicit Impl(const LiveFeedParams& p) : params(p), lcm(p.lcm_url), last_message(Clock::now()) {
+  explicit Impl(const LiveFeedParams& p) : params(p), lcm(live_feed_url(p.lcm_url)), last_message(Clock::now()) {
     if (!lcm.good()) {
       throw std::runtime_error("cannot open the LCM bus '" + (p.lcm_url.empty() ? std::string("(default)") : p.lcm_url) + "'");
     }

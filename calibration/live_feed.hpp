@@ -27,6 +27,16 @@
 
 namespace dynzone::calibration {
 
+/// Receive buffer the feed asks the kernel for on a udpm:// bus (capped at net.core.rmem_max;
+/// liblcm warns when it gets less; lcm-proj.github.io/multicast_setup.html). The default 208 KiB
+/// holds less than one raw 640x480 grey image, whose fragments arrive back to back: a replayed
+/// session at 20 Hz lost 3 and 20 of 39 such images in two runs with it, none with 4 MiB.
+inline constexpr int kLiveReceiveBufferBytes = 4 * 1024 * 1024;
+
+/// The URL the feed opens: `url`, or $LCM_DEFAULT_URL, or LCM's default udpm URL when empty; a
+/// udpm:// URL without recv_buf_size gets recv_buf_size=kLiveReceiveBufferBytes appended.
+std::string live_feed_url(const std::string& url);
+
 /// Where and how to listen.
 struct LiveFeedParams {
   /// liblcm URL; empty = LCM's default ($LCM_DEFAULT_URL or udpm://239.255.76.67:7667?ttl=0). [--lcm-url]

@@ -311,6 +311,7 @@ class Session {
     const auto offset_us = static_cast<std::int64_t>(std::llround(config_.robot_log_params.max_time_offset_s * 1e6));
     std::int64_t image_sequence = 0;
     std::optional<LiveImage> latest;
+    LiveSnapshot at_image;  // The state just after the latest image arrived: what the view is paired with.
     std::vector<TagDetection> detections;
     BoardObservation observation;
     std::optional<std::int64_t> captured_rest_start_us;
@@ -328,6 +329,8 @@ class Session {
                                    std::to_string(image->image.height_px) + " but the intrinsics are for " +
                                    std::to_string(intrinsics_.width_px) + "x" + std::to_string(intrinsics_.height_px));
         }
+        // Paired before detecting: detection takes tens of ms, and the robot may start moving meanwhile.
+        at_image = feed.snapshot();
         detections = detector_->detect(image->image);
         observation = observe_tag_board(board_, detections);
         latest = std::move(image);
@@ -345,20 +348,21 @@ class Session {
                                  "); " + std::to_string(usable_views()) + " views taken, need " + std::to_string(minimum_views()));
       }
       const bool board = latest && observation.points_Board.size() >= 4;
-      // The image lies in the rest period the state knows of: taken rest_us after the robot stopped
-      // and not after the newest state (else it may show the robot moving again; wait for a newer state).
-      const bool settled = s.has_state && s.at_rest && latest && latest->utime_us >= s.rest_start_utime_us + rest_us &&
-                           latest->utime_us <= s.state_utime_us + offset_us;
-      const bool new_pose = (!captured_rest_start_us || *captured_rest_start_us != s.rest_start_utime_us) &&
-                            !(s.has_state && same_as_last_view(config_.flange_kinematics.X_BaseFlange(s.q_rad)));
+      // The image lies in a rest period of the state received after it: taken rest_us after the robot
+      // stopped and not after that state (else it may show the robot moving again).
+      const LiveSnapshot& r = at_image;
+      const bool settled = latest && r.has_state && r.at_rest && latest->utime_us >= r.rest_start_utime_us + rest_us &&
+                           latest->utime_us <= r.state_utime_us + offset_us;
+      const bool new_pose = (!captured_rest_start_us || *captured_rest_start_us != r.rest_start_utime_us) &&
+                            !(r.has_state && same_as_last_view(config_.flange_kinematics.X_BaseFlange(r.q_rad)));
       if (Clock::now() - last_report >= std::chrono::seconds(1)) {
         last_report = Clock::now();
         report_live(s, latest ? &observation : nullptr, first_utime_us.value_or(0), new_pose);
       }
       if (board && settled && new_pose && (config_.auto_capture || pending)) {
         const std::string name = "live view at t " + fixed(1e-6 * static_cast<double>(latest->utime_us - first_utime_us.value_or(0)), 2) + " s";
-        add_observed_view(name, detections, config_.flange_kinematics.X_BaseFlange(s.q_rad));
-        captured_rest_start_us = s.rest_start_utime_us;
+        add_observed_view(name, detections, config_.flange_kinematics.X_BaseFlange(r.q_rad));
+        captured_rest_start_us = r.rest_start_utime_us;
         pending = false;
         if (config_.auto_capture && !config_.interactive && enough_views()) return;
         continue;

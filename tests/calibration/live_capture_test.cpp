@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <sstream>
 #include <thread>
@@ -209,6 +210,52 @@ TEST(LiveCapture, LcmLoggerRecordsASessionTheLogPathReads) {
     for (const auto& X : s.X_BaseFlange_true) best_m = std::min(best_m, (X.translation() - v.X_BaseFlange.translation()).norm());
     EXPECT_LT(best_m, 1e-3) << v.name;
   }
+}
+
+// Raw 640x480 grey images are 300 KB in back-to-back UDP fragments: with the kernel's default
+// receive buffer about half were lost; the feed's larger buffer and receiver thread keep them.
+TEST(LiveCapture, RawImagesArriveWhole) {
+  if (const std::string why = multicast_problem(); !why.empty()) GTEST_SKIP() << why;
+  const fs::path dir = testing::fresh_test_dir("live_raw");
+  testing::SessionSpec spec;
+  spec.poses = 4;
+  spec.seed = 8;
+  spec.camera = testing::vga_camera();
+  spec.camera_distance_m = 0.7;
+  spec.status_rate_hz = 500.0;
+  spec.rest_s = 0.5;
+  spec.image_period_s = 0.05;  // 9 per rest, 20 Hz
+  spec.status_channel = channel("RAW_STATUS");
+  spec.image_channel = channel("RAW_CAMERA");
+  const testing::SyntheticSession s = testing::make_synthetic_session(spec);
+  int published = 0;
+  for (const auto& e : s.events) published += e.channel == spec.image_channel ? 1 : 0;
+  LiveFeedParams params;
+  params.lcm_url = kUrl;
+  params.status_channel = spec.status_channel;
+  params.image_channel = spec.image_channel;
+  LiveFeed feed(params);
+  Child player = play(write_log(dir / "raw.lcmlog", s.log_bytes()), 1.0);
+  EXPECT_EQ(player.wait(), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const LiveSnapshot snap = feed.snapshot();
+  std::printf("  raw 640x480 images: %lld of %d received\n", static_cast<long long>(snap.images), published);
+  EXPECT_GE(snap.images, published * 9 / 10);
+  EXPECT_EQ(snap.bad_messages, 0) << snap.last_problem;
+  const auto image = feed.newest_image(0);
+  ASSERT_TRUE(image.has_value());
+  EXPECT_EQ(image->image.width_px, 640);
+}
+
+TEST(LiveCapture, UrlGetsALargeReceiveBuffer) {
+  EXPECT_EQ(live_feed_url(kUrl), kUrl + "&recv_buf_size=" + std::to_string(kLiveReceiveBufferBytes));
+  EXPECT_EQ(live_feed_url("udpm://239.255.76.67:7667"), "udpm://239.255.76.67:7667?recv_buf_size=4194304");
+  EXPECT_EQ(live_feed_url("udpm://239.255.76.67:7667?recv_buf_size=1000"), "udpm://239.255.76.67:7667?recv_buf_size=1000");
+  EXPECT_EQ(live_feed_url("file:///tmp/x.log?speed=2"), "file:///tmp/x.log?speed=2");
+  ::setenv("LCM_DEFAULT_URL", "udpm://239.255.1.1:7000?ttl=0", 1);
+  EXPECT_EQ(live_feed_url(""), "udpm://239.255.1.1:7000?ttl=0&recv_buf_size=4194304");
+  ::unsetenv("LCM_DEFAULT_URL");
+  EXPECT_EQ(live_feed_url(""), kUrl + "&recv_buf_size=4194304");
 }
 
 TEST(LiveCapture, SilentBusIsAnErrorNamingTheChannels) {

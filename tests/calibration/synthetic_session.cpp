@@ -188,7 +188,7 @@ SyntheticSession make_synthetic_session(const SessionSpec& spec) {
       if (ts >= segment_end_s - 1e-9 && !last) break;
       if (ts > segment_end_s + 1e-9) break;
       robot::Vector7d q = qa + offset, qd = robot::Vector7d::Zero();
-      if (ts > rest_end_s) {
+      if (!last && ts > rest_end_s) {
         const robot::Vector7d& qb = s.q_rest_rad[static_cast<std::size_t>(k + 1)];
         const double phase = (ts - rest_end_s) / spec.move_s;
         q = qa + offset + (qb - qa) * 0.5 * (1.0 - std::cos(std::numbers::pi * phase));
