@@ -251,7 +251,10 @@ struct WizardOptions {
     if (set("--robot-log")) c.robot_log = robot_log;
     c.robot_log_params.max_time_offset_s = 1e-3 * max_time_offset_ms;
     if (c.robot_log || c.live) c.flange_kinematics = cal::load_flange_kinematics(urdf, robot_params);
+    // A line can be read without blocking: characters already in stdin's stdio buffer (std::cin
+    // reads through it and may have buffered several lines; glibc's FILE fields) or on the fd.
     c.input_ready = [] {
+      if (stdin->_IO_read_ptr < stdin->_IO_read_end) return true;
       pollfd stdin_fd{STDIN_FILENO, POLLIN, 0};
       return ::poll(&stdin_fd, 1, 0) > 0;
     };

@@ -37,6 +37,7 @@ dynzone_add_test(calibration_robot_log_test SOURCES robot_log_test.cpp
 dynzone_add_test(calibration_live_capture_test SOURCES live_capture_test.cpp
                  LIBS dynzone_calibration_session PkgConfig::LCM)
 target_compile_definitions(calibration_live_capture_test PRIVATE LCM_LOGGER="${LCM_LOGGER}" LCM_LOGPLAYER="${LCM_LOGPLAYER}")
+add_dependencies(calibration_live_capture_test dynzone)  # runs the command with Enter presses on stdin
 dynzone_add_test(calibration_cmd_calibrate_test SOURCES cmd_calibrate_test.cpp
                  LIBS dynzone_app dynzone_calibration dynzone_calibration_session nlohmann_json::nlohmann_json
                       opencv_core opencv_imgcodecs)

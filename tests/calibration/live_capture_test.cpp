@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstdio>
+#include <fstream>
 #include <sstream>
 #include <thread>
 
@@ -185,6 +186,31 @@ TEST(LiveCapture, InteractiveEnterTakesOneViewPerRestPose) {
   EXPECT_NE(text.find("taking a view as soon as the robot is at rest"), std::string::npos) << text;
   // The five views are five different rest poses (one view per rest period).
   EXPECT_LT(pose_error(cal.X_BaseCamera, s.X_BaseCamera).translation_m, 0.005) << text;
+}
+
+// `dynzone calibrate wizard --live` with Enter presses from a pipe on stdin: the command's stdin
+// check sees lines std::cin has already buffered, so three Enters sent at once give three views
+// at three rest poses, then 'done' ends the capture.
+TEST(LiveCapture, CommandLineTakesAViewPerEnterFromStdin) {
+  if (const std::string why = multicast_problem(); !why.empty()) GTEST_SKIP() << why;
+  const fs::path dir = testing::fresh_test_dir("live_cli");
+  const testing::SyntheticSession s = live_session(6);
+  const fs::path log = write_log(dir / "session.lcmlog", s.log_bytes());
+  const fs::path camera = testing::write_camera_yaml(dir, s.camera);
+  Child player = play(log, 1.0);
+  const std::string command = "(printf '\\n\\n\\n'; sleep 7; echo done) | " + std::string(DYNZONE_BINARY_DIR) +
+                              "/dynzone calibrate wizard --live --intrinsics " + camera.string() +
+                              " --method handeye --board taggrid:2x2:0.07:0.014 --status-channel " + channel("STATUS") +
+                              " --image-channel " + channel("CAMERA") + " --rest-time-s 0.4 --lcm-url '" + kUrl + "' --out " +
+                              (dir / "calibration.yaml").string() + " > " + (dir / "out.txt").string() + " 2>&1";
+  const int code = std::system(command.c_str());
+  player.stop();
+  std::ifstream file(dir / "out.txt");
+  const std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(code, 0) << text;
+  EXPECT_NE(text.find("view 3 'live view"), std::string::npos) << text;
+  EXPECT_EQ(text.find("view 4 'live view"), std::string::npos) << text;
+  EXPECT_EQ(read_calibration_file(dir / "calibration.yaml").provenance.views, 3);
 }
 
 TEST(LiveCapture, LcmLoggerRecordsASessionTheLogPathReads) {
