@@ -69,6 +69,19 @@ TEST(Replay, WritesItsOutputsAndTelemetryAgreesWithThem) {
   EXPECT_TRUE(std::filesystem::exists(dir / "out/closest.png"));
 }
 
+TEST(Replay, ASessionCarriesOnWithoutVideoAndRecordsWhy) {
+  TempDir dir("dynzone_replay_novideo");
+  std::filesystem::create_directories(dir / "out/session.mp4");   // a folder where the video should go
+  const test::CliResult r = run_cli({"replay", kSession, "--out", dir / "out", "--no-plots", "--video"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("dynzone: event: video disabled:"), std::string::npos) << r.err;
+  const nlohmann::json events = nlohmann::json::parse(read_text(dir / "out/events.json"));
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events.back()["kind"], "error");
+  EXPECT_NE(events.back()["text"].get<std::string>().find("video disabled"), std::string::npos) << events.back();
+  EXPECT_TRUE(std::filesystem::exists(dir / "out/metrics.json"));
+}
+
 TEST(Replay, BadInputIsAClearError) {
   TempDir dir("dynzone_replay_bad");
   struct Case {

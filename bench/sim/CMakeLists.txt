@@ -1,0 +1,1 @@
+dynzone_add_bench(session_bench SOURCES session_bench.cpp LIBS dynzone_sim dynzone_telemetry dynzone_perception dynzone_lcmtypes PkgConfig::LCM)
