@@ -334,6 +334,27 @@ TEST(RobotLog, CorruptLogIsAnErrorNamingTheLog) {
             std::string::npos);
 }
 
+// Seeded random corruption of a valid session: every outcome is a result or a std::exception
+// naming the log, never a crash or another exception type (run under the sanitizer build too).
+TEST(RobotLog, RandomByteFlipsGiveAResultOrANamedError) {
+  const std::vector<std::uint8_t> clean = small_session().log_bytes();
+  std::mt19937 rng(2027);
+  int errors = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<std::uint8_t> log = clean;
+    const int flips = 1 + static_cast<int>(rng() % 8);
+    for (int f = 0; f < flips; ++f) log[rng() % log.size()] ^= static_cast<std::uint8_t>(1u << (rng() % 8));
+    try {
+      const RobotLogViews v = read_robot_log(log, "flipped.lcmlog", {}, panda_kinematics());
+      EXPECT_LE(v.views.size(), 4u);
+    } catch (const std::runtime_error& e) {
+      ++errors;
+      EXPECT_NE(std::string(e.what()).find("flipped.lcmlog"), std::string::npos) << e.what();
+    }
+  }
+  RecordProperty("errors", errors);
+}
+
 // Through the wizard: images the states do not reach, a robot moving at every image, images of
 // the wrong size; each error names the log and an event.
 TEST(RobotLog, WizardErrorsNameTheLogAndTheEvent) {
