@@ -216,18 +216,26 @@ std::string write_sim_plots(const std::string& dir, const TimeSeries& series, co
     << "unset multiplot\n";
   write_text(dir + "/fig7.gp", g.str());
 
+  // A tracked (recorded or live) person has a position (the chest's middle on the floor) but no
+  // heading: its panel is left out.
+  const bool has_heading = std::any_of(series.control.begin(), series.control.end(),
+                                       [](const ControlSample& c) { return std::isfinite(c.human_heading_rad); });
   std::ostringstream h;
   h << "# The paper's Fig. 8 (human position, base frame) and the human-robot distance, from control.csv.\n"
-    << "set terminal pngcairo size 1200,900 font 'Sans,10'\nset output 'fig8.png'\n"
+    << "set terminal pngcairo size 1200," << (has_heading ? 900 : 650) << " font 'Sans,10'\nset output 'fig8.png'\n"
     << "set datafile separator ','\nset datafile columnheaders\nset grid\nset key outside right top\n"
     << "set xrange [0:" << series.t_end_s << "]\nset lmargin 10\nset rmargin 14\n" << marks
-    << "set multiplot layout 3,1 title 'Simulated human (grey: safety stops)'\n"
-    << "set ylabel '[m]'\nset title 'human position x_h, y_h (z_h = 0, on the floor)'\n"
-    << "plot 'control.csv' every 5 using 1:34 with lines lw 1.2 title 'x_h', '' every 5 using 1:35 with lines lw 1.2 title 'y_h'\n"
-    << "set ylabel '[rad]'\nset title 'heading theta_h (modulo 2 pi: points, so that the wrap draws no line)'\n"
-    << "set yrange [0:2*pi]\nset ytics ('0' 0, 'pi/2' pi/2, 'pi' pi, '3pi/2' 3*pi/2, '2pi' 2*pi)\n"
-    << "plot 'control.csv' every 5 using 1:(column(36) - 2*pi*floor(column(36)/(2*pi))) with points pt 7 ps 0.3 title 'theta_h'\n"
-    << "set autoscale y\nset ytics autofreq\n"
+    << "set multiplot layout " << (has_heading ? 3 : 2) << ",1 title '"
+    << (has_heading ? "Simulated human" : "Tracked human") << " (grey: safety stops)'\n"
+    << "set ylabel '[m]'\nset title 'human position x_h, y_h (" << (has_heading ? "z_h = 0, on the floor" : "middle of the first chest capsule")
+    << ")'\n"
+    << "plot 'control.csv' every 5 using 1:34 with lines lw 1.2 title 'x_h', '' every 5 using 1:35 with lines lw 1.2 title 'y_h'\n";
+  if (has_heading)
+    h << "set ylabel '[rad]'\nset title 'heading theta_h (modulo 2 pi: points, so that the wrap draws no line)'\n"
+      << "set yrange [0:2*pi]\nset ytics ('0' 0, 'pi/2' pi/2, 'pi' pi, '3pi/2' 3*pi/2, '2pi' 2*pi)\n"
+      << "plot 'control.csv' every 5 using 1:(column(36) - 2*pi*floor(column(36)/(2*pi))) with points pt 7 ps 0.3 title 'theta_h'\n"
+      << "set autoscale y\nset ytics autofreq\n";
+  h
     << "set ylabel '[m]'\nset xlabel 'time [s]'\nset y2tics 0, 1, 1\nset y2range [-0.1:3]\nset key inside top center horizontal opaque\n"
     << "set title 'smallest human-robot capsule distance; human in the workspace (right axis)'\n"
     << "plot 'control.csv' every 5 using 1:32 with lines lw 1.2 title 'distance', "
