@@ -1,5 +1,6 @@
 // The `dynzone` command line, driven in-process through app::run: exit codes and messages.
 #include "app/cli.hpp"
+#include "tests/support/cli.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,20 +10,8 @@
 namespace dynzone::app {
 namespace {
 
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-Result run_cli(std::vector<std::string> args) {
-  args.insert(args.begin(), "dynzone");
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  testing::internal::CaptureStdout();
-  testing::internal::CaptureStderr();
-  const int code = run(static_cast<int>(argv.size()), argv.data());
-  return {code, testing::internal::GetCapturedStdout(), testing::internal::GetCapturedStderr()};
-}
+using Result = test::CliResult;
+using test::run_cli;
 
 const std::string kReady = "0 -0.785398163 0 -2.35619449 0 1.570796327 0.785398163";
 

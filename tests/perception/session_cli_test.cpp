@@ -1,6 +1,7 @@
 // `dynzone session from-bvh` and `dynzone session info` (app/cmd_session.cpp), driven in-process
 // through app::run on the real CMU walk and on bad input.
 #include "app/cli.hpp"
+#include "tests/support/cli.hpp"
 #include "perception/event_log.hpp"
 #include "perception/skeleton_session.hpp"
 
@@ -17,20 +18,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-Result run_cli(std::vector<std::string> args) {
-  std::string program = "dynzone";
-  std::vector<char*> argv = {program.data()};
-  for (auto& a : args) argv.push_back(a.data());
-  testing::internal::CaptureStdout();
-  testing::internal::CaptureStderr();
-  const int code = run(static_cast<int>(argv.size()), argv.data());
-  return {code, testing::internal::GetCapturedStdout(), testing::internal::GetCapturedStderr()};
-}
+using Result = test::CliResult;
+using test::run_cli;
 
 class SessionCli : public testing::Test {
  protected:

@@ -1,6 +1,7 @@
 // `dynzone render demo`, driven in-process through app::run: it writes what it says it writes,
 // and a video that cannot be written is reported while the rest goes on.
 #include "app/cli.hpp"
+#include "tests/support/cli.hpp"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -13,20 +14,8 @@
 namespace dynzone::app {
 namespace {
 
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-Result run_cli(std::vector<std::string> args) {
-  static char program[] = "dynzone";
-  std::vector<char*> argv{program};
-  for (auto& a : args) argv.push_back(a.data());
-  testing::internal::CaptureStdout();
-  testing::internal::CaptureStderr();
-  const int code = run(static_cast<int>(argv.size()), argv.data());
-  return {code, testing::internal::GetCapturedStdout(), testing::internal::GetCapturedStderr()};
-}
+using Result = test::CliResult;
+using test::run_cli;
 
 std::filesystem::path fresh_dir(const std::string& name) {
   const auto dir = std::filesystem::path(::testing::TempDir()) / name;

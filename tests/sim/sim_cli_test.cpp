@@ -5,6 +5,7 @@
 //    merged with `campaign merge`, and shards run one after the other in one folder;
 //  - SIGINT keeps the finished simulations; the folder can be merged, and the same command resumes.
 #include "app/cli.hpp"
+#include "tests/support/cli.hpp"
 
 #include <gtest/gtest.h>
 
@@ -29,59 +30,22 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code;
-  std::string out, err;
-};
+using Result = test::CliResult;
+using test::run_cli;
 
-Result run_cli(std::vector<std::string> args) {
-  args.insert(args.begin(), "dynzone");
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  testing::internal::CaptureStdout();
-  testing::internal::CaptureStderr();
-  const int code = run(static_cast<int>(argv.size()), argv.data());
-  return {code, testing::internal::GetCapturedStdout(), testing::internal::GetCapturedStderr()};
-}
+std::string read(const fs::path& p) { return test::read_text(p); }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-/// A fresh folder under the system's temporary directory, removed at the end of the test.
-class TempDir {
+class TempDir : public test::TempDir {
  public:
-  TempDir() : path_(fs::temp_directory_path() / ("dynzone_sim_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  static inline int counter_ = 0;
-  fs::path path_;
+  TempDir() : test::TempDir("dynzone_sim_cli") {}
 };
 
 /// Starts the dynzone binary with stdout and stderr redirected to files.
 pid_t start(const std::vector<std::string>& args, const std::string& out, const std::string& err) {
-  const std::string exe = std::string(DYNZONE_BINARY_DIR) + "/dynzone";
-  std::vector<std::string> all{exe};
+  std::vector<std::string> all{test::dynzone_binary()};
   all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  EXPECT_EQ(rc, 0) << "cannot start " << exe;
+  const pid_t pid = test::spawn_process(all, out, err);
+  EXPECT_GT(pid, 0) << "cannot start " << all.front();
   return pid;
 }
 
