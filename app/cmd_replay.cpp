@@ -153,11 +153,18 @@ void finish_outputs(const robot::Model& model, sim::SimResult& result, const sim
   std::fputs(video_lines.c_str(), stdout);
 }
 
+/// Telemetry is for people watching, not for safety: a bus that cannot be opened is reported and
+/// the session carries on without it.
 std::unique_ptr<telemetry::TelemetryPublisher> open_telemetry(const std::string& url) {
   if (url.empty() || url == "off") return nullptr;
   telemetry::TelemetryParams p;
   p.lcm_url = url;
-  return std::make_unique<telemetry::TelemetryPublisher>(p);
+  try {
+    return std::make_unique<telemetry::TelemetryPublisher>(p);
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "dynzone: event: telemetry disabled: %s\n", e.what());
+    return nullptr;
+  }
 }
 
 void print_telemetry(const telemetry::TelemetryPublisher* t, const std::string& url) {

@@ -82,6 +82,15 @@ TEST(Replay, ASessionCarriesOnWithoutVideoAndRecordsWhy) {
   EXPECT_TRUE(std::filesystem::exists(dir / "out/metrics.json"));
 }
 
+TEST(Replay, ABadTelemetryBusIsReportedAndTheSessionCarriesOn) {
+  TempDir dir("dynzone_replay_notelemetry");
+  const test::CliResult r = run_cli({"replay", kSession, "--out", dir / "out", "--no-plots", "--telemetry", "nonsense://x"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("dynzone: event: telemetry disabled:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("nonsense://x"), std::string::npos) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "out/metrics.json"));
+}
+
 TEST(Replay, BadInputIsAClearError) {
   TempDir dir("dynzone_replay_bad");
   struct Case {
