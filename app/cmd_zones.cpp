@@ -2,6 +2,7 @@
 #include "app/cli.hpp"
 #include "robot/model.hpp"
 #include "safety/static_zones.hpp"
+#include "safety/supervisor.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -31,14 +32,16 @@ void add_zones_commands(CLI::App& app) {
   fixed->add_flag("--json", opt->json, "print JSON");
   fixed->callback([opt] {
     const robot::Model m = robot::load_model(default_urdf_path(), default_params_path());
+    // The zones the supervisor applies: the ISO terms over its reaction horizon of two periods.
     safety::SeparationParams sep;
-    sep.t_reaction_s = opt->t_reaction_s;
+    sep.t_reaction_s = safety::kReactionHorizonPeriods * opt->t_reaction_s;
     sep.v_human_mps = opt->v_human_mps;
     sep.xi_m = opt->xi_m;
     const auto terms = safety::static_zones(m, sep, opt->t_stop_wc_s);
     if (opt->json) {
       nlohmann::json j;
-      j["t_reaction_s"] = sep.t_reaction_s;
+      j["t_reaction_s"] = opt->t_reaction_s;
+      j["reaction_horizon_s"] = sep.t_reaction_s;
       j["v_human_mps"] = sep.v_human_mps;
       j["t_stop_wc_s"] = opt->t_stop_wc_s;
       j["xi_m"] = sep.xi_m;
@@ -51,9 +54,9 @@ void add_zones_commands(CLI::App& app) {
       return;
     }
     std::printf("Approach 3, static zones (ISO/TS 15066 5.5.4, constant-speed form; docs/parameters.md)\n");
-    std::printf("  t_r = %.3f s, v_h = %.2f m/s, t_s,wc = %.2f s, xi = %.3f m\n", sep.t_reaction_s, sep.v_human_mps,
-                opt->t_stop_wc_s, sep.xi_m);
-    std::printf("  S_h = v_h (t_r + t_s,wc); S_r = v_r,max t_r; S_s = v_r,max t_s,wc / 2; r_SZ = r_v + S_h + S_r + S_s + xi\n\n");
+    std::printf("  t_r = %.3f s (reaction horizon T_r = 2 t_r = %.3f s, docs/safety.md), v_h = %.2f m/s, t_s,wc = %.2f s, xi = %.3f m\n",
+                opt->t_reaction_s, sep.t_reaction_s, sep.v_human_mps, opt->t_stop_wc_s, sep.xi_m);
+    std::printf("  S_h = v_h (T_r + t_s,wc); S_r = v_r,max T_r; S_s = v_r,max t_s,wc / 2; r_SZ = r_v + S_h + S_r + S_s + xi\n\n");
     std::printf("  %-14s %14s %8s %8s %8s %8s %8s %9s\n", "capsule", "v_r,max [m/s]", "r_v [m]", "S_h [m]", "S_r [m]", "S_s [m]",
                 "xi [m]", "r_SZ [m]");
     for (int k = 0; k < robot::kNumCapsules; ++k) {

@@ -86,7 +86,7 @@ Supervisor::Supervisor(const robot::Model& model, const robot::WaypointTrajector
     ipopt_ = std::make_unique<IpoptStopTimeSolver>(model, params_.stop_time, params_.ipopt);
   if (params_.approach == Approach::kStaticIso) {
     SeparationParams sep = params_.separation;
-    sep.t_reaction_s = 2.0 * params_.separation.t_reaction_s;   // the loop's reaction horizon (header)
+    sep.t_reaction_s = kReactionHorizonPeriods * params_.separation.t_reaction_s;
     static_zones_ = static_zones(model, sep, params_.stop_time.t_stop_wc_s);
   }
   t_prev_stop_s_ = params_.stop_time.t_stop_wc_s;
@@ -134,7 +134,7 @@ StopTimeResult Supervisor::plan_stop(const robot::JointState& start) {
 
 void Supervisor::size_zones(double t0_s, const Ref& reference, const HumanInput& human) {
   const TrajectoryView ref = view(reference);
-  const double horizon_s = 2.0 * params_.separation.t_reaction_s;
+  const double horizon_s = kReactionHorizonPeriods * params_.separation.t_reaction_s;
   const robot::JointState start = ref.at(t0_s + horizon_s);
   const StopTimeResult stop = plan_stop(start);
   out_.t_stop_s = stop.t_stop_s;

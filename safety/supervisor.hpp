@@ -36,6 +36,11 @@
 namespace dynzone::safety {
 
 enum class Approach { kOptimized = 1, kTentative = 2, kStaticIso = 3 };
+
+/// The reaction horizon in supervisor periods: a cycle at t0 sizes its zones for a stop that
+/// starts at t0 + kReactionHorizonPeriods t_r (see the top and docs/safety.md); Approach 3's static
+/// zones use the same horizon in place of t_r.
+inline constexpr double kReactionHorizonPeriods = 2.0;
 enum class StopSolver { kExact, kIpopt };
 const char* to_string(Approach approach);
 const char* to_string(StopSolver solver);
