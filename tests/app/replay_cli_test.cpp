@@ -227,6 +227,55 @@ TEST(Live, StopsWithoutSkeletonsAndGoesWhenTheyArrive) {
   EXPECT_EQ(out.find("skeletons: 0 received"), std::string::npos) << out;
 }
 
+TEST(Live, BadMessagesAreCountedAndKeepTheRobotStopped) {
+  const std::string url = multicast_url(7683);
+  if (url.empty()) GTEST_SKIP() << "no UDP multicast on loopback on this host (interfaces.md §5.2)";
+  TempDir dir("dynzone_live_bad");
+  // Two seconds of a "tracker" that sends only bad messages: NaN keypoints, a person 25 m away,
+  // unknown fingerprints, truncated messages, a camera frame without a calibration.
+  std::vector<std::uint8_t> log;
+  const std::int64_t t0 = 1'700'000'000'000'000;
+  const perception::SkeletonList good = [] {
+    perception::SkeletonList l;
+    l.frame_id = "panda_link0";
+    perception::Skeleton body;
+    for (int k = 0; k < perception::kNumCoco18; ++k) {
+      body.p_m[k] = Eigen::Vector3d(2.0, 0.0, 1.0 + 0.03 * k);
+      body.confidence[k] = 1.0;
+    }
+    l.bodies.push_back(body);
+    return l;
+  }();
+  for (int i = 0; i < 60; ++i) {
+    perception::SkeletonList l = good;
+    l.utime_us = l.capture_utime_us = t0 + i * 33'333;
+    std::vector<std::uint8_t> bytes;
+    switch (i % 5) {
+      case 0: l.bodies[0].p_m[4].x() = NAN; bytes = perception::encode_skeleton_list(l); break;
+      case 1: l.bodies[0].p_m[4].x() = 25.0; bytes = perception::encode_skeleton_list(l); break;
+      case 2: bytes = perception::encode_skeleton_list(l); bytes[0] ^= 0xff; break;
+      case 3: bytes = perception::encode_skeleton_list(l); bytes.resize(bytes.size() / 2); break;
+      case 4: l.frame_id = "camera"; bytes = perception::encode_skeleton_list(l); break;
+    }
+    perception::append_log_event(log, i, l.utime_us, "HUMAN_SKELETONS", bytes);
+  }
+  test::write_text(dir / "bad.lcmlog", std::string(log.begin(), log.end()));
+  const pid_t live = test::spawn_process({test::dynzone_binary(), "live", "--lcm-url", url, "--telemetry", "off", "--duration", "3.5", "--out",
+                                          dir / "out", "--no-plots"},
+                                         dir / "live.out", dir / "live.err");
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  const pid_t player = test::spawn_process({"lcm-logplayer", "--lcm-url=" + url, dir / "bad.lcmlog"}, dir / "p.out", dir / "p.err");
+  ASSERT_EQ(test::wait_process(live), 0) << read_text(dir / "live.err");
+  test::wait_process(player);
+  const std::string out = read_text(dir / "live.out");
+  const nlohmann::json events = nlohmann::json::parse(read_text(dir / "out/events.json"));
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events[0]["kind"], "stale_input");
+  for (const auto& e : events) EXPECT_NE(e["kind"], "restart") << out;   // never a valid skeleton: never moves
+  // 60 sent: 12 with NaN and 12 too far are rejected, 24 do not decode, 12 are in an unknown frame.
+  EXPECT_NE(out.find("skeletons: 60 received, 0 used, 24 did not decode, 24 rejected, 12 in an unknown frame"), std::string::npos) << out;
+}
+
 TEST(Live, RejectsBadOptions) {
   EXPECT_EQ(run_cli({"live", "--robot", "real"}).code, 1);
   EXPECT_EQ(run_cli({"live", "--human", "camera"}).code, 1);
