@@ -201,16 +201,14 @@ void add_replay_commands(CLI::App& app) {
     const SessionCli::Setup s = ro->session.setup(model, ro->seed->count() > 0);
     const std::vector<std::uint8_t> bytes = perception::read_file_bytes(ro->file);
     const perception::SkeletonSession session = perception::load_skeleton_session(bytes, ro->session.channel, perception::SkeletonLimits{});
+    const std::string first_problem = session.stats.log.first_problem.empty() ? session.stats.first_problem : session.stats.log.first_problem;
     if (session.skeletons.empty())
       throw std::runtime_error("'" + ro->file + "' holds no valid skeleton list on channel " + ro->session.channel +
-                               (session.stats.first_problem.empty() && session.stats.log.first_problem.empty()
-                                    ? ""
-                                    : " (" + (session.stats.log.first_problem.empty() ? session.stats.first_problem : session.stats.log.first_problem) + ")"));
+                               (first_problem.empty() ? "" : " (" + first_problem + ")"));
     if (!session.stats.clean())
       std::fprintf(stderr, "dynzone: warning: '%s': %lld corrupt regions skipped%s, %lld skeleton messages skipped; first: %s\n", ro->file.c_str(),
                    static_cast<long long>(session.stats.log.resyncs), session.stats.log.truncated_tail ? " and a truncated end" : "",
-                   static_cast<long long>(session.stats.skipped()),
-                   (session.stats.log.first_problem.empty() ? session.stats.first_problem : session.stats.log.first_problem).c_str());
+                   static_cast<long long>(session.stats.skipped()), first_problem.c_str());
     sim::RecordedHumanParams hp;
     hp.loop = !ro->once;
     hp.X_BaseCamera = s.X_BaseCamera;

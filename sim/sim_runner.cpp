@@ -162,11 +162,12 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
 
   HumanObservation observed;
   robot::JointState measured;
+  const auto clock_begin = std::chrono::steady_clock::now();   // session time 0 on the wall clock (realtime)
   for (long k = 0;; ++k) {
     const double t = static_cast<double>(k) * config.dt_s;
     double late_s = 0.0;
     if (options.realtime) {
-      const auto due = wall_begin + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t));
+      const auto due = clock_begin + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t));
       std::this_thread::sleep_until(due);
       late_s = std::max(0.0, std::chrono::duration<double>(std::chrono::steady_clock::now() - due).count());
     }
