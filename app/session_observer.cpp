@@ -42,7 +42,7 @@ void SessionTelemetry::on_cycle(const Cycle& c) {
   for (int z = 0; z < robot::kNumCapsules; ++z) r_sq_[z] += c.out.zones[z].r_sz_m * c.out.zones[z].r_sz_m;
   const bool active = c.measured.qd_radps.norm() >= 1e-3;
   if (!active) ++idle_cycles_;
-  if (sim::human_in_workspace(c.human.input.capsules, 0.855)) {
+  if (sim::human_in_workspace(c.human.input.capsules, sim::MetricsParams{}.r_ws_m)) {
     ++ws_cycles_;
     if (active) ++ws_active_cycles_;
   }
