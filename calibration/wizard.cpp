@@ -263,6 +263,8 @@ class Session {
   // A recorded calibration session: one view per rest period of the robot (robot_log.hpp).
   void add_robot_log(const std::filesystem::path& path) {
     const RobotLogViews log = read_robot_log_file(path, config_.robot_log_params, config_.flange_kinematics);
+    views_source_ = "robot log " + path.string() + " (" + config_.robot_log_params.status_channel + ", " +
+                    config_.robot_log_params.image_channel + ")";
     out_ << "  " << path.string() << ": " << count_of(log.image_events, "image") << " on '"
          << config_.robot_log_params.image_channel << "', " << count_of(log.status_events, "robot state") << " on '"
          << config_.robot_log_params.status_channel << "'; " << count_of(static_cast<int>(log.views.size()), "robot pose")
@@ -299,6 +301,7 @@ class Session {
     p.max_joint_speed_radps = config_.robot_log_params.max_joint_speed_radps;
     p.num_joints = config_.flange_kinematics.num_joints;
     LiveFeed feed(p);
+    views_source_ = "live LCM (" + p.status_channel + ", " + p.image_channel + ")";
     out_ << "  live on " << (p.lcm_url.empty() ? std::string("the default LCM bus") : p.lcm_url) << ": robot state on '"
          << p.status_channel << "', images on '" << p.image_channel << "'\n";
     if (config_.auto_capture) {
@@ -580,7 +583,9 @@ class Session {
     cal.provenance.views = static_cast<int>(result.views.size());
     cal.provenance.date_utc = utc_now_iso8601();
     std::ostringstream details;
-    details << describe(BoardSpec(board_)) << "; intrinsics " << intrinsics_source_ << "; reprojection "
+    details << describe(BoardSpec(board_)) << "; intrinsics " << intrinsics_source_;
+    if (!views_source_.empty()) details << "; views from " << views_source_;
+    details << "; reprojection "
             << fixed(result.reprojection_rms_px, 3) << " px";
     if (method_ == Method::kHandEye) {
       details << "; refined from " << to_string(result.initial_method) << ", five-method spread "
@@ -619,6 +624,7 @@ class Session {
   std::string poses_source_;
   std::size_t next_pose_ = 0;
   std::vector<ExtrinsicsView> views_;
+  std::string views_source_;  // Where the hand-eye views came from when not image files, for provenance.
   bool announced_enough_ = false;
 };
 

@@ -63,7 +63,7 @@ TEST(RobotLog, FlangeKinematicsEqualFrankasDhTable) {
 fs::path write_log(const fs::path& dir, const std::vector<std::uint8_t>& bytes, const std::string& name = "session.lcmlog") {
   std::FILE* f = std::fopen((dir / name).c_str(), "wb");
   EXPECT_NE(f, nullptr);
-  std::fwrite(bytes.data(), 1, bytes.size(), f);
+  if (!bytes.empty()) std::fwrite(bytes.data(), 1, bytes.size(), f);
   std::fclose(f);
   return dir / name;
 }
@@ -113,6 +113,8 @@ TEST(RobotLog, SessionLogGivesThePoseWithin2mmAnd0p2deg) {
   EXPECT_LT(e.translation_m, 0.002);
   EXPECT_LT(e.rotation_deg, 0.2);
   EXPECT_EQ(cal.provenance.views, 15);
+  EXPECT_NE(cal.provenance.details.find("views from robot log " + log.string() + " (PANDA_STATUS, CAMERA)"), std::string::npos)
+      << cal.provenance.details;
   const std::string text = out.str();
   for (const char* expected : {"29 images on 'CAMERA'", "15 robot poses at rest", "skipped 'session.lcmlog event", "robot moving",
                                "enough views"}) {
@@ -340,7 +342,7 @@ TEST(RobotLog, RandomByteFlipsGiveAResultOrANamedError) {
   const std::vector<std::uint8_t> clean = small_session().log_bytes();
   std::mt19937 rng(2027);
   int errors = 0;
-  for (int trial = 0; trial < 300; ++trial) {
+  for (int trial = 0; trial < dynzone::test::oracle_cases(300); ++trial) {
     std::vector<std::uint8_t> log = clean;
     const int flips = 1 + static_cast<int>(rng() % 8);
     for (int f = 0; f < flips; ++f) log[rng() % log.size()] ^= static_cast<std::uint8_t>(1u << (rng() % 8));
