@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <mutex>
+#include <span>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -43,8 +44,9 @@ struct LiveFeed::Impl {
     if (!lcm.good()) {
       throw std::runtime_error("cannot open the LCM bus '" + (p.lcm_url.empty() ? std::string("(default)") : p.lcm_url) + "'");
     }
-    lcm.subscribe(params.status_channel, &Impl::on_status, this);
-    lcm.subscribe(params.image_channel, &Impl::on_image, this);
+    // liblcm's C callbacks: the C++ wrapper's subscriptions fail UBSan's vptr check (LCM 1.3.1).
+    lcm_subscribe(lcm.getUnderlyingLCM(), params.status_channel.c_str(), &Impl::status_callback, this);
+    lcm_subscribe(lcm.getUnderlyingLCM(), params.image_channel.c_str(), &Impl::image_callback, this);
     receiver = std::thread([this] {
       while (!stop.load()) lcm.handleTimeout(50);
     });
@@ -54,10 +56,16 @@ struct LiveFeed::Impl {
     receiver.join();
   }
 
-  void on_status(const lcm::ReceiveBuffer* buffer, const std::string& channel) {
+  static void status_callback(const lcm_recv_buf_t* buffer, const char* channel, void* self) {
+    static_cast<Impl*>(self)->on_status({static_cast<const std::uint8_t*>(buffer->data), buffer->data_size}, channel);
+  }
+  static void image_callback(const lcm_recv_buf_t* buffer, const char*, void* self) {
+    static_cast<Impl*>(self)->on_image({static_cast<const std::uint8_t*>(buffer->data), buffer->data_size});
+  }
+
+  void on_status(std::span<const std::uint8_t> bytes, const std::string& channel) {
     detail::RobotStatusSample sample;
-    const std::string why = detail::decode_robot_status(
-        {static_cast<const std::uint8_t*>(buffer->data), buffer->data_size}, params.num_joints, sample);
+    const std::string why = detail::decode_robot_status(bytes, params.num_joints, sample);
     const std::lock_guard<std::mutex> lock(mutex);
     last_message = Clock::now();
     ++snap.states;
@@ -76,13 +84,12 @@ struct LiveFeed::Impl {
     snap.at_rest_s = rest ? 1e-6 * static_cast<double>(sample.utime_us - snap.rest_start_utime_us) : 0.0;
   }
 
-  void on_image(const lcm::ReceiveBuffer* buffer, const std::string&) {
-    const auto* data = static_cast<const std::uint8_t*>(buffer->data);
+  void on_image(std::span<const std::uint8_t> bytes) {
     const std::lock_guard<std::mutex> lock(mutex);
     last_message = Clock::now();
     ++snap.images;
     snap.image_sequence = snap.images;
-    image_bytes.assign(data, data + buffer->data_size);
+    image_bytes.assign(bytes.begin(), bytes.end());
   }
 
   LiveFeedParams params;

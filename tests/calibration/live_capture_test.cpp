@@ -39,12 +39,12 @@ std::string channel(const std::string& stem) { return "DYNZONE_TEST_" + stem + "
 std::string multicast_problem() {
   lcm::LCM bus(kUrl);
   if (!bus.good()) return "liblcm cannot open " + kUrl;
-  struct Probe {
+  struct Probe {  // liblcm's C API: the C++ wrapper's subscriptions fail UBSan's vptr check (LCM 1.3.1)
     bool received = false;
-    void on(const lcm::ReceiveBuffer*, const std::string&) { received = true; }
+    static void on(const lcm_recv_buf_t*, const char*, void* self) { static_cast<Probe*>(self)->received = true; }
   } probe;
   const std::string name = channel("PROBE");
-  bus.subscribe(name, &Probe::on, &probe);
+  lcm_subscribe(bus.getUnderlyingLCM(), name.c_str(), &Probe::on, &probe);
   const std::uint8_t payload[4] = {1, 2, 3, 4};
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
   while (!probe.received && std::chrono::steady_clock::now() < deadline) {
