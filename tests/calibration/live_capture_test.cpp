@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <memory>
 #include <cstdlib>
 #include <cstdio>
 #include <fstream>
@@ -21,6 +22,7 @@
 
 #include "calibration/wizard.hpp"
 #include "tests/calibration/synthetic_session.hpp"
+#include "tests/support/cli.hpp"
 #include "tests/support/panda.hpp"
 
 namespace dynzone::calibration {
@@ -54,33 +56,24 @@ std::string multicast_problem() {
   return probe.received ? "" : "a probe message on " + kUrl + " did not come back within 2 s (no multicast on loopback?)";
 }
 
-// A child process, killed (SIGINT, then waited for) when the handle goes.
+// A child process (tests/support/cli.hpp's spawner), stopped by SIGINT (lcm-logger then closes
+// its file) and waited for when the handle goes.
 class Child {
  public:
-  explicit Child(std::vector<std::string> args) {
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      ::execv(argv[0], argv.data());
-      ::_exit(127);
-    }
-  }
+  Child(const std::vector<std::string>& args, const fs::path& output)
+      : pid_(dynzone::test::spawn_process(args, output.string(), output.string() + ".err")) {}
   ~Child() { stop(); }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
   int stop() {
     if (pid_ <= 0) return 0;
     ::kill(pid_, SIGINT);
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
-    pid_ = -1;
-    return status;
+    return wait();
   }
   int wait() {
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
+    const int code = dynzone::test::wait_process(pid_);
     pid_ = -1;
-    return status;
+    return code;
   }
 
  private:
@@ -135,8 +128,9 @@ WizardConfig live_config(const fs::path& dir, const testing::SyntheticSession& s
   return config;
 }
 
-Child play(const fs::path& log, double speed) {
-  return Child({LCM_LOGPLAYER, "-s", std::to_string(speed), "-l", kUrl, log.string()});
+std::unique_ptr<Child> play(const fs::path& log, double speed) {
+  return std::make_unique<Child>(std::vector<std::string>{LCM_LOGPLAYER, "-s", std::to_string(speed), "-l", kUrl, log.string()},
+                                 log.string() + ".player.txt");
 }
 
 TEST(LiveCapture, AutoCaptureFromLcmLogplayerUntilEnoughViews) {
@@ -149,10 +143,10 @@ TEST(LiveCapture, AutoCaptureFromLcmLogplayerUntilEnoughViews) {
   std::istringstream in;
   std::ostringstream out;
   const auto t0 = std::chrono::steady_clock::now();
-  Child player = play(log, 1.5);
+  const auto player = play(log, 1.5);
   const CameraCalibration cal = run_wizard(config, in, out);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  player.stop();
+  player->stop();
   const std::string text = out.str();
   const auto e = pose_error(cal.X_BaseCamera, s.X_BaseCamera);
   std::printf("  live auto-capture: %d views in %.1f s; %.2f mm %.3f deg\n", cal.provenance.views, wall_s, 1e3 * e.translation_m,
@@ -177,9 +171,9 @@ TEST(LiveCapture, InteractiveEnterTakesOneViewPerRestPose) {
   config.interactive = true;
   std::istringstream in("\n\nnot a command\n\n\n\ndone\n");
   std::ostringstream out;
-  Child player = play(log, 2.0);
+  const auto player = play(log, 2.0);
   const CameraCalibration cal = run_wizard(config, in, out);
-  player.stop();
+  player->stop();
   const std::string text = out.str();
   EXPECT_EQ(cal.provenance.views, 5) << text;
   EXPECT_NE(text.find("press Enter to take a view, or type 'done'"), std::string::npos) << text;
@@ -197,14 +191,14 @@ TEST(LiveCapture, CommandLineTakesAViewPerEnterFromStdin) {
   const testing::SyntheticSession s = live_session(6);
   const fs::path log = write_log(dir / "session.lcmlog", s.log_bytes());
   const fs::path camera = testing::write_camera_yaml(dir, s.camera);
-  Child player = play(log, 1.0);
+  const auto player = play(log, 1.0);
   const std::string command = "(printf '\\n\\n\\n'; sleep 7; echo done) | " + std::string(DYNZONE_BINARY_DIR) +
                               "/dynzone calibrate wizard --live --intrinsics " + camera.string() +
                               " --method handeye --board taggrid:2x2:0.07:0.014 --status-channel " + channel("STATUS") +
                               " --image-channel " + channel("CAMERA") + " --rest-time-s 0.4 --lcm-url '" + kUrl + "' --out " +
                               (dir / "calibration.yaml").string() + " > " + (dir / "out.txt").string() + " 2>&1";
   const int code = std::system(command.c_str());
-  player.stop();
+  player->stop();
   std::ifstream file(dir / "out.txt");
   const std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
   EXPECT_EQ(code, 0) << text;
@@ -219,10 +213,11 @@ TEST(LiveCapture, LcmLoggerRecordsASessionTheLogPathReads) {
   const testing::SyntheticSession s = live_session(4);
   const fs::path source = write_log(dir / "source.lcmlog", s.log_bytes());
   const fs::path recorded = dir / "recorded.lcmlog";
-  Child logger({LCM_LOGGER, "-q", "-f", "-c", "DYNZONE_TEST_.*_" + std::to_string(::getpid()), "--lcm-url=" + kUrl, recorded.string()});
+  Child logger({LCM_LOGGER, "-q", "-f", "-c", "DYNZONE_TEST_.*_" + std::to_string(::getpid()), "--lcm-url=" + kUrl, recorded.string()},
+               dir / "logger.txt");
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the logger subscribes
-  Child player = play(source, 4.0);
-  EXPECT_EQ(player.wait(), 0);
+  const auto player = play(source, 4.0);
+  EXPECT_EQ(player->wait(), 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   logger.stop();
   RobotLogParams params;
@@ -261,8 +256,8 @@ TEST(LiveCapture, RawImagesArriveWhole) {
   params.status_channel = spec.status_channel;
   params.image_channel = spec.image_channel;
   LiveFeed feed(params);
-  Child player = play(write_log(dir / "raw.lcmlog", s.log_bytes()), 1.0);
-  EXPECT_EQ(player.wait(), 0);
+  const auto player = play(write_log(dir / "raw.lcmlog", s.log_bytes()), 1.0);
+  EXPECT_EQ(player->wait(), 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const LiveSnapshot snap = feed.snapshot();
   std::printf("  raw 640x480 images: %lld of %d received\n", static_cast<long long>(snap.images), published);
