@@ -77,7 +77,6 @@ struct SessionCli {
     TaskChoice task;
     sim::RunInfo info;
     std::optional<Eigen::Isometry3d> X_BaseCamera;
-    double calibration_error_m = 0.0;
   };
 
   Setup setup(const robot::Model& model, bool random_task) const {
@@ -86,12 +85,12 @@ struct SessionCli {
     s.config.supervisor.solver = parse_solver(solver);
     s.config.supervisor.max_human_age_s = max_age_s;
     s.config.max_time_s = max_time_s;
+    s.config.supervisor.separation.xi_m = xi_m;
     if (!calibration.empty()) {
       const calibration::CameraCalibration cal = calibration::read_calibration_file(calibration);
       s.X_BaseCamera = cal.X_BaseCamera;
-      s.calibration_error_m = cal.expected_position_error_m;
+      s.config.supervisor.separation.xi_m = calibration::xi_with_calibration_m(xi_m, cal);
     }
-    s.config.supervisor.separation.xi_m = xi_m + s.calibration_error_m;
     s.config.validate();
     s.task = choose_task(model, random_task ? "" : (scenario.empty() ? data_dir() + "/scenarios/table1.yaml" : scenario), seed, waypoints);
     s.info.approach = static_cast<int>(s.config.supervisor.approach);

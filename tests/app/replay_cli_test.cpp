@@ -6,10 +6,12 @@
 //    multicast bus (skipped, with the reason, where the host has no multicast on loopback);
 //  - live against lcm-logplayer as the tracker: no skeletons at first means "human unknown"
 //    (stale input: stop), skeletons arriving let the robot go; and SIGINT keeps the outputs.
+#include "calibration/calibration_file.hpp"
 #include "hrc/event_t.hpp"
 #include "lcmtypes/checked_decode.hpp"
 #include "perception/event_log.hpp"
 #include "perception/skeleton_lcm.hpp"
+#include "perception/skeleton_session.hpp"
 
 #include "tests/support/cli.hpp"
 #include "tests/support/panda.hpp"
@@ -89,6 +91,53 @@ TEST(Replay, ABadTelemetryBusIsReportedAndTheSessionCarriesOn) {
   EXPECT_NE(r.err.find("dynzone: event: telemetry disabled:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("nonsense://x"), std::string::npos) << r.err;
   EXPECT_TRUE(std::filesystem::exists(dir / "out/metrics.json"));
+}
+
+// A session seen by a calibrated camera: the skeletons are in the camera frame, the calibration
+// places them in the base frame, and its expected error enlarges ξ and so every zone.
+TEST(Replay, ACalibrationPlacesCameraSkeletonsAndEnlargesTheZones) {
+  TempDir dir("dynzone_replay_calibration");
+  calibration::CameraCalibration cal;
+  cal.X_BaseCamera = Eigen::Translation3d(2.5, -1.0, 1.5) * Eigen::AngleAxisd(2.0, Eigen::Vector3d(0.2, 0.4, -0.9).normalized());
+  cal.intrinsics.width_px = 640;
+  cal.intrinsics.height_px = 480;
+  cal.intrinsics.fx_px = cal.intrinsics.fy_px = 600.0;
+  cal.intrinsics.cx_px = 320.0;
+  cal.intrinsics.cy_px = 240.0;
+  cal.uncertainty = {0.004, 0.002};
+  cal.workspace_distance_m = 2.5;
+  cal.expected_position_error_m = cal.uncertainty.position_error_bound_m(cal.workspace_distance_m);
+  cal.provenance = {"target", 10, "2026-12-13T00:00:00Z", "test"};
+  calibration::write_calibration_file(dir / "camera.yaml", cal);
+  // The shipped session, re-expressed in the camera frame.
+  const std::vector<std::uint8_t> bytes = perception::read_file_bytes(kSession);
+  const perception::SkeletonSession session = perception::load_skeleton_session(bytes, "HUMAN_SKELETONS", perception::SkeletonLimits{});
+  std::vector<std::uint8_t> camera_log;
+  std::int64_t n = 0;
+  for (perception::SessionSkeletons e : session.skeletons) {
+    e.list.frame_id = "camera_color_optical_frame";
+    for (perception::Skeleton& b : e.list.bodies)
+      for (Eigen::Vector3d& p : b.p_m) p = cal.X_BaseCamera.inverse() * p;
+    perception::append_log_event(camera_log, n++, e.log_utime_us, "HUMAN_SKELETONS", perception::encode_skeleton_list(e.list));
+  }
+  test::write_text(dir / "camera.lcmlog", std::string(camera_log.begin(), camera_log.end()));
+
+  const test::CliResult base = run_cli({"replay", kSession, "--seed", "1", "--out", dir / "base", "--no-plots"});
+  const test::CliResult cam = run_cli({"replay", dir / "camera.lcmlog", "--seed", "1", "--calibration", dir / "camera.yaml", "--out",
+                                       dir / "cam", "--no-plots"});
+  ASSERT_EQ(base.code, 0) << base.err;
+  ASSERT_EQ(cam.code, 0) << cam.err;
+  char xi[64];
+  std::snprintf(xi, sizeof xi, "xi %.3f m", cal.expected_position_error_m);
+  EXPECT_NE(cam.out.find(xi), std::string::npos) << cam.out;
+  const nlohmann::json m0 = nlohmann::json::parse(read_text(dir / "base/metrics.json"));
+  const nlohmann::json m1 = nlohmann::json::parse(read_text(dir / "cam/metrics.json"));
+  // The person is where the base-frame session has them (float32 keypoints: to a micrometre) ...
+  EXPECT_NEAR(m1["human_in_workspace_s"].get<double>(), m0["human_in_workspace_s"].get<double>(), 0.01);
+  // ... and every zone is larger by about ξ (the radii are RMS over slightly different runs).
+  for (int z = 0; z < 4; ++z)
+    EXPECT_NEAR(m1["r_sz_rms_m"][z].get<double>() - m0["r_sz_rms_m"][z].get<double>(), cal.expected_position_error_m, 0.01) << z;
+  EXPECT_GE(m1["r_stops"].get<int>(), m0["r_stops"].get<int>());
 }
 
 TEST(Replay, BadInputIsAClearError) {
