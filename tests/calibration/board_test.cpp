@@ -1,4 +1,5 @@
 // Board specs as written on the command line, tag-board geometry, and detections -> correspondences.
+#include "tests/support/error_of.hpp"
 #include "calibration/board.hpp"
 
 #include <gtest/gtest.h>
@@ -8,14 +9,7 @@
 namespace dynzone::calibration {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 TEST(BoardSpec, ParsesTheThreeForms) {
   const BoardSpec chess = parse_board_spec("chessboard:9x6:0.025");

@@ -1,4 +1,5 @@
 // The calibration file: round trip, the error bound that enters ξ, and strict rejection of bad files.
+#include "tests/support/error_of.hpp"
 #include "calibration/calibration_file.hpp"
 
 #include <gtest/gtest.h>
@@ -11,14 +12,7 @@
 namespace dynzone::calibration {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 CameraCalibration example() {
   CameraCalibration cal;

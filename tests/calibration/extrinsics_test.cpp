@@ -1,5 +1,6 @@
 // Camera-to-robot extrinsics against synthetic ground truth: exact observations (the §6.5 recipe
 // for cv::calibrateHandEye), and rendered, blurred, noisy images of a flange board at 15 robot poses.
+#include "tests/support/error_of.hpp"
 #include "calibration/extrinsics.hpp"
 
 #include <gtest/gtest.h>
@@ -139,14 +140,7 @@ ExtrinsicsView exact_view(const CameraIntrinsics& camera, const Eigen::Isometry3
   return view;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 // Relative rotations up to ~140° (yaw ±60° on top of ±35° tilts) with 0.15 px corner noise: some
 // closed forms land decimetres off (with this seed Tsai and Daniilidis; over 29 seeds the failures

@@ -1,5 +1,6 @@
 // Intrinsics against OpenCV's classic chessboard set and its reference result, against rendered tag
 // grids with known intrinsics, and the camera_info file format.
+#include "tests/support/error_of.hpp"
 #include "calibration/intrinsics_calibration.hpp"
 
 #include <gtest/gtest.h>
@@ -35,14 +36,7 @@ std::filesystem::path temp_dir(const std::string& name) {
   return dir;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 class OpenCvChessboard : public ::testing::TestWithParam<bool> {};
 

@@ -1,4 +1,5 @@
 // Robot pose files and typed poses: both row forms, pairing with images, and every bad input.
+#include "tests/support/error_of.hpp"
 #include "calibration/robot_pose_file.hpp"
 
 #include <gtest/gtest.h>
@@ -9,14 +10,7 @@
 namespace dynzone::calibration {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 TEST(RobotPoseFile, QuaternionAndMatrixRowsAgree) {
   const Eigen::Quaterniond q(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()));

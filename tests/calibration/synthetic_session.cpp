@@ -228,13 +228,4 @@ std::filesystem::path write_camera_yaml(const std::filesystem::path& dir, const 
   return dir / "camera.yaml";
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
-
 }  // namespace dynzone::calibration::testing

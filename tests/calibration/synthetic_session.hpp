@@ -9,6 +9,7 @@
 // Oracle: X_BaseCamera and X_FlangeBoard are chosen first; images come from the true joint
 // positions, statuses report them with noise, so the log path must give X_BaseCamera back.
 
+#include "tests/support/error_of.hpp"
 #include <Eigen/Geometry>
 
 #include <cstdint>
@@ -81,6 +82,6 @@ std::filesystem::path fresh_test_dir(const std::string& name);
 /// camera.yaml (camera_info) in `dir` with these intrinsics; returns its path.
 std::filesystem::path write_camera_yaml(const std::filesystem::path& dir, const CameraIntrinsics& camera);
 /// The what() of the exception `f` throws, or "" when it does not throw.
-std::string error_of(const std::function<void()>& f);
+using dynzone::test::error_of;
 
 }  // namespace dynzone::calibration::testing

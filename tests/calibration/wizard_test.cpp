@@ -1,5 +1,6 @@
 // The wizard driven through its streams: an interactive hand-eye session typed line by line, a
 // non-interactive known-target run from configuration, and the errors of both modes.
+#include "tests/support/error_of.hpp"
 #include "calibration/wizard.hpp"
 
 #include <gtest/gtest.h>
@@ -71,14 +72,7 @@ HandEyeFiles write_hand_eye_files(const std::string& name, int views) {
   return f;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 // A person at the terminal: a wrong method, the board, 15 views typed with their poses, a typo'd
 // image, then done and the output path.
