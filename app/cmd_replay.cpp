@@ -280,6 +280,7 @@ void add_replay_commands(CLI::App& app) {
     std::printf("dynzone live: Bullet Panda, skeletons on %s channel %s; approach %d (%s), %s, xi %.3f m; Ctrl-C ends\n",
                 lo->lcm_url.c_str(), lo->session.channel.c_str(), s.info.approach, s.info.solver.c_str(), s.task.describe().c_str(),
                 s.config.supervisor.separation.xi_m);
+    std::fflush(stdout);
     const std::string url = lo->telemetry.empty() ? lo->lcm_url : lo->telemetry;
     std::unique_ptr<telemetry::TelemetryPublisher> publisher = open_telemetry(url);
     SessionTelemetry observer(s.config.supervisor.approach, publisher.get(), true);
@@ -328,9 +329,11 @@ void add_replay_commands(CLI::App& app) {
   record->callback([rec] {
     rec->params.flush_interval = std::chrono::milliseconds(rec->flush_ms);
     catch_interrupts();
-    std::printf("dynzone record: %s channels /%s/ -> %s; Ctrl-C ends\n", rec->params.lcm_url.c_str(), rec->params.channels.c_str(),
-                rec->out.c_str());
-    std::fflush(stdout);
+    rec->params.on_subscribed = [rec] {
+      std::printf("dynzone record: %s channels /%s/ -> %s; recording, Ctrl-C ends\n", rec->params.lcm_url.c_str(),
+                  rec->params.channels.c_str(), rec->out.c_str());
+      std::fflush(stdout);
+    };
     const perception::RecorderStats st = perception::record_bus(rec->params, rec->out, g_interrupt);
     std::printf("recorded %lld events (%lld bytes) into %s\n", static_cast<long long>(st.events), static_cast<long long>(st.bytes),
                 rec->out.c_str());

@@ -51,6 +51,7 @@ RecorderStats record_bus(const RecorderParams& params, const std::string& path, 
   if (!bus.good()) throw std::runtime_error("cannot open the LCM bus '" + params.lcm_url + "'");
   Recording rec(path);
   lcm_subscribe(bus.getUnderlyingLCM(), params.channels.c_str(), &Recording::on_message, &rec);
+  if (params.on_subscribed) params.on_subscribed();
   using Clock = std::chrono::steady_clock;
   const Clock::time_point begin = Clock::now();
   Clock::time_point last_flush = begin;

@@ -13,6 +13,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 
@@ -23,6 +24,7 @@ struct RecorderParams {
   std::string channels = ".*";                  ///< Channel regular expression (LCM's, anchored).
   std::chrono::milliseconds flush_interval{100};
   double duration_s = 0.0;                      ///< Stop after this long; 0: until `stop`.
+  std::function<void()> on_subscribed;          ///< Called once the subscription is in place (optional).
 
   /// Throws std::invalid_argument naming the field.
   void validate() const;

@@ -217,7 +217,7 @@ TEST(Record, RecordsWhatLcmLogplayerPlaysAndLcmToolsReadWhatItWrites) {
   // 1. lcm-logplayer -> dynzone record.
   const pid_t recorder = test::spawn_process({test::dynzone_binary(), "record", "--out", ours, "--lcm-url", url}, dir / "rec.out", dir / "rec.err");
   ASSERT_GT(recorder, 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  ASSERT_TRUE(test::wait_for_text(dir / "rec.out", "recording")) << read_text(dir / "rec.err");
   const pid_t player = test::spawn_process({"lcm-logplayer", "--speed=4", "--lcm-url=" + url, kSession}, dir / "p.out", dir / "p.err");
   ASSERT_EQ(test::wait_process(player), 0) << read_text(dir / "p.err");
   std::this_thread::sleep_for(std::chrono::milliseconds(300));   // > one flush interval (100 ms)
@@ -258,7 +258,8 @@ TEST(Live, StopsWithoutSkeletonsAndGoesWhenTheyArrive) {
                                           "1", "--out", dir / "out", "--no-plots"},
                                          dir / "live.out", dir / "live.err");
   ASSERT_GT(live, 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ASSERT_TRUE(test::wait_for_text(dir / "live.out", "Ctrl-C ends")) << read_text(dir / "live.err");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));   // a second without skeletons
   const pid_t player = test::spawn_process({"lcm-logplayer", "--lcm-url=" + url, kSession}, dir / "p.out", dir / "p.err");
   ASSERT_EQ(test::wait_process(live), 0) << read_text(dir / "live.err");
   ::kill(player, SIGINT);
@@ -312,7 +313,7 @@ TEST(Live, BadMessagesAreCountedAndKeepTheRobotStopped) {
   const pid_t live = test::spawn_process({test::dynzone_binary(), "live", "--lcm-url", url, "--telemetry", "off", "--duration", "3.5", "--out",
                                           dir / "out", "--no-plots"},
                                          dir / "live.out", dir / "live.err");
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  ASSERT_TRUE(test::wait_for_text(dir / "live.out", "Ctrl-C ends")) << read_text(dir / "live.err");
   const pid_t player = test::spawn_process({"lcm-logplayer", "--lcm-url=" + url, dir / "bad.lcmlog"}, dir / "p.out", dir / "p.err");
   ASSERT_EQ(test::wait_process(live), 0) << read_text(dir / "live.err");
   test::wait_process(player);
