@@ -155,7 +155,7 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
   series.t_reaction_s = config.supervisor.separation.t_reaction_s;
   const int per_cycle = steps_per_cycle(config);
   const long max_steps = static_cast<long>(std::ceil(config.max_time_s / config.dt_s));
-  if (options.record_control_samples) series.control.reserve(static_cast<size_t>(std::min(max_steps, 60000L)));
+  series.control.reserve(static_cast<size_t>(std::min(max_steps, 60000L)));
   series.cycles.reserve(static_cast<size_t>(std::min(max_steps, 60000L) / per_cycle + 1));
   const double source_end_s = human.end_time_s();
   EventTracker events(config.supervisor);
@@ -221,33 +221,31 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
         break;
       }
     }
-    if (options.record_control_samples) {
-      ControlSample s;
-      s.t_s = t;
-      s.q_rad = measured.q_rad;
-      s.qd_radps = measured.qd_radps;
-      s.tau_Nm = cmd.tau_Nm;
-      s.q_ref_rad = ref.q_rad;
-      s.tau_clamped = cmd.clamped;
-      s.min_distance_m = min_surface_distance_m(robot::robot_capsules(model, robot::forward_kinematics(model, measured.q_rad)),
-                                                observed.input.capsules);
-      s.human_in_workspace = human_in_workspace(observed.input.capsules, config.metrics.r_ws_m);
-      if (observed.has_floor_pose) {
-        s.human_p_Base_m = observed.p_Base_m;
-        s.human_heading_rad = observed.heading_rad;
-      } else {
-        // A tracked person: the middle of the first chest capsule on the floor; no heading.
-        constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-        const safety::HumanCapsules& h = observed.input.capsules;
-        s.human_p_Base_m = h.count > 0 ? Eigen::Vector2d(0.5 * (h.capsules[0].axis.a_m + h.capsules[0].axis.b_m).head<2>())
-                                       : Eigen::Vector2d(kNaN, kNaN);
-        s.human_heading_rad = kNaN;
-      }
-      series.control.push_back(s);
+    ControlSample s;
+    s.t_s = t;
+    s.q_rad = measured.q_rad;
+    s.qd_radps = measured.qd_radps;
+    s.tau_Nm = cmd.tau_Nm;
+    s.q_ref_rad = ref.q_rad;
+    s.tau_clamped = cmd.clamped;
+    s.min_distance_m = min_surface_distance_m(robot::robot_capsules(model, robot::forward_kinematics(model, measured.q_rad)),
+                                              observed.input.capsules);
+    s.human_in_workspace = human_in_workspace(observed.input.capsules, config.metrics.r_ws_m);
+    if (observed.has_floor_pose) {
+      s.human_p_Base_m = observed.p_Base_m;
+      s.human_heading_rad = observed.heading_rad;
+    } else {
+      // A tracked person: the middle of the first chest capsule on the floor; no heading.
+      constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+      const safety::HumanCapsules& h = observed.input.capsules;
+      s.human_p_Base_m = h.count > 0 ? Eigen::Vector2d(0.5 * (h.capsules[0].axis.a_m + h.capsules[0].axis.b_m).head<2>())
+                                     : Eigen::Vector2d(kNaN, kNaN);
+      s.human_heading_rad = kNaN;
     }
+    series.control.push_back(s);
     plant.step(cmd.tau_Nm, config.dt_s);
   }
-  if (options.record_control_samples) result.metrics = compute_metrics(series, config.metrics);
+  result.metrics = compute_metrics(series, config.metrics);
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_begin).count();
   return result;
 }

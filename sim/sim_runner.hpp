@@ -76,7 +76,6 @@ struct SessionOptions {
   SessionObserver* observer = nullptr;         ///< Optional.
   bool realtime = false;                       ///< Pace the session to the steady clock (see the top).
   const std::atomic<bool>* interrupt = nullptr; ///< When it becomes true the session ends at the next cycle.
-  bool record_control_samples = true;          ///< False: keep cycles and events only (long live sessions).
 };
 
 /// Runs one session with `human` as the human source. The task's first way point is the start
