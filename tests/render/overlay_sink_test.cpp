@@ -47,6 +47,13 @@ void* operator new(std::size_t size) {
 // noinline: inlined next to a new-expression, GCC 12 takes free() for a mismatched deallocation.
 [[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
 [[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+// The nothrow forms too: LLVM (Mesa's llvmpipe) allocates with them and frees with the plain
+// delete, which ASan reports as a mismatch if only the plain forms are replaced.
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  if (counting) ++allocations;
+  return std::malloc(size != 0 ? size : 1);
+}
+[[gnu::noinline]] void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
 namespace dynzone::app::render {
 namespace {

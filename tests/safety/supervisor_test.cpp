@@ -178,15 +178,17 @@ TEST(Supervisor, MissedDeadlineStops) {
 }
 
 TEST(Supervisor, LateCycleStopsLikeASlowOne) {
+  // A deadline no cycle's own computation comes near (the sanitizer build is slow), so only the
+  // lateness decides.
   SupervisorParams p;
   p.enforce_deadline = true;
-  p.deadline_s = 0.005;
+  p.deadline_s = 1.0;
   Supervisor on_time(panda(), table1(), p), late(panda(), table1(), p);
-  EXPECT_EQ(on_time.step(1.0, table1().at(1.0), person_at(5.0, 0.0), 0.0).status, CycleStatus::kOk);
-  const CycleOutput& out = late.step(1.0, table1().at(1.0), person_at(5.0, 0.0), 0.006);
+  EXPECT_EQ(on_time.step(1.0, table1().at(1.0), person_at(5.0, 0.0), 0.5).status, CycleStatus::kOk);
+  const CycleOutput& out = late.step(1.0, table1().at(1.0), person_at(5.0, 0.0), 1.0);
   EXPECT_EQ(out.status, CycleStatus::kDeadlineMissed);
   EXPECT_TRUE(out.stop_engaged);
-  EXPECT_EQ(out.late_s, 0.006);
+  EXPECT_EQ(out.late_s, 1.0);
 }
 
 TEST(Supervisor, OldHumanDataGrowsTheZones) {
