@@ -399,6 +399,20 @@ OsmesaRenderer::~OsmesaRenderer() {
 
 std::string OsmesaRenderer::gl_renderer() const { return impl_->renderer_name; }
 
+namespace {
+// Clears colour and depth and sets the depth test and culling every pass starts from. glClear
+// obeys the write masks: open them first, whatever the last pass left.
+void clear_for_pass() {
+  glDepthMask(GL_TRUE);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glClearColor(0, 0, 0, 0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glEnable(GL_CULL_FACE);
+}
+}  // namespace
+
 void OsmesaRenderer::render_colour(const RenderScene& scene, const CameraModel& camera, ImageBgr8& out,
                                    const ImageBgr8* background) {
   if (scene.human_capsules.size() > static_cast<size_t>(kMaxHumanCapsules))
@@ -411,14 +425,7 @@ void OsmesaRenderer::render_colour(const RenderScene& scene, const CameraModel& 
   Impl& im = *impl_;
   const CanvasMap& map = im.begin_pass(camera, im.colour_map, 1);
 
-  // glClear obeys the write masks: open them first, whatever the last pass left.
-  glDepthMask(GL_TRUE);
-  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-  glClearColor(0, 0, 0, 0);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_LESS);
-  glEnable(GL_CULL_FACE);
+  clear_for_pass();
   glCullFace(GL_BACK);
   glDisable(GL_BLEND);
   glShadeModel(GL_SMOOTH);
@@ -505,14 +512,7 @@ void OsmesaRenderer::render_depth_label(const RenderScene& scene, const CameraMo
   Impl& im = *impl_;
   const CanvasMap& map = im.begin_pass(camera, im.depth_map, kDepthSupersampling);
 
-  // glClear obeys the write masks: open them first, whatever the last pass left.
-  glDepthMask(GL_TRUE);
-  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-  glClearColor(0, 0, 0, 0);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_LESS);
-  glEnable(GL_CULL_FACE);
+  clear_for_pass();
   glDisable(GL_LIGHTING);
   glDisable(GL_BLEND);
   glDisable(GL_DITHER);  // labels are exact colour values
