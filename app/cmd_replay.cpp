@@ -49,8 +49,9 @@ struct SessionCli {
   int waypoints = 5;
   std::string calibration;
   double xi_m = 0.0;
-  double max_age_s = 0.1;
   double max_time_s = 120.0;
+  RuleOptions rules;
+  FreshnessOptions freshness;
   std::string channel = "HUMAN_SKELETONS";
   std::string out;
   bool no_plots = false;
@@ -66,7 +67,8 @@ struct SessionCli {
     cmd.add_option("--waypoints", waypoints, "way points of a random task")->capture_default_str();
     cmd.add_option("--calibration", calibration, "camera calibration file: places skeletons given in the camera frame and adds its expected error to xi");
     cmd.add_option("--xi", xi_m, "uncertainty term xi of the zones [m], before the calibration's error")->capture_default_str();
-    cmd.add_option("--max-age", max_age_s, "skeletons older than this mean 'human unknown': stop [s]")->capture_default_str();
+    rules.add_to(cmd);
+    freshness.add_to(cmd);
     cmd.add_option("--max-time", max_time_s, "session time limit [s]")->capture_default_str();
     cmd.add_option("--channel", channel, "skeleton channel")->capture_default_str();
     cmd.add_flag("--no-plots", no_plots, "skip the gnuplot figures");
@@ -77,13 +79,15 @@ struct SessionCli {
     TaskChoice task;
     sim::RunInfo info;
     std::optional<Eigen::Isometry3d> X_BaseCamera;
+    perception::PersonTrackerParams tracker;
   };
 
-  Setup setup(const robot::Model& model, bool random_task) const {
+  Setup setup(const robot::Model& model, bool random_task, bool realtime) const {
     Setup s;
     s.config.supervisor.approach = parse_approach(approach);
     s.config.supervisor.solver = parse_solver(solver);
-    s.config.supervisor.max_human_age_s = max_age_s;
+    rules.apply(s.config.supervisor);
+    freshness.apply(s.config.supervisor, realtime);
     s.config.max_time_s = max_time_s;
     s.config.supervisor.separation.xi_m = xi_m;
     if (!calibration.empty()) {
@@ -92,6 +96,9 @@ struct SessionCli {
       s.config.supervisor.separation.xi_m = calibration::xi_with_calibration_m(xi_m, cal);
     }
     s.config.validate();
+    s.tracker.v_human_mps = s.config.supervisor.separation.v_human_mps;
+    s.tracker.r_ws_m = s.config.metrics.r_ws_m;
+    s.tracker.forget_after_s = freshness.forget_after_s;
     s.task = choose_task(model, random_task ? "" : (scenario.empty() ? data_dir() + "/scenarios/table1.yaml" : scenario), seed, waypoints);
     s.info.approach = static_cast<int>(s.config.supervisor.approach);
     s.info.solver = safety::to_string(s.config.supervisor.solver);
@@ -113,12 +120,24 @@ void print_summary(const sim::SimResult& r, const robot::WaypointTrajectory& tas
                 100.0 * (m.t_time_s / task.duration_s() - 1.0));
   else
     std::printf("The session ended after %.2f s (%s) before the task was finished.\n", s.t_end_s, sim::to_string(s.end_reason));
-  std::printf("It stopped %d time%s for the person and stood idle %.1f %% of the time; while the person was in its\n", m.r_stops,
-              m.r_stops == 1 ? "" : "s", m.r_idle_pct);
+  std::string why;
+  if (m.stops_for_input > 0 || m.stops_for_deadline > 0)
+    why = " (" + std::to_string(m.stops_for_person) + " for the person, " + std::to_string(m.stops_for_input) + " for missing or bad input, " +
+          std::to_string(m.stops_for_deadline) + " for late cycles)";
+  else
+    why = " for the person";
+  std::printf("It stopped %d time%s%s (%.1f per minute) and stood idle %.1f %% of the time; while the person was in its\n", m.r_stops,
+              m.r_stops == 1 ? "" : "s", why.c_str(), m.stops_per_min, m.r_idle_pct);
   std::printf("workspace (%.1f s) it kept moving %s of the time. Closest approach %.3f m; contacts while moving: %d.\n",
               m.human_in_workspace_s, pct(m.c_act_ws_pct).c_str(), m.min_distance_m, m.contacts_while_moving);
   std::printf("RMS stop time %.3f s; RMS zone radii %.2f / %.2f / %.2f / %.2f m.\n", m.t_stop_rms_s, m.r_sz_rms_m[0], m.r_sz_rms_m[1],
               m.r_sz_rms_m[2], m.r_sz_rms_m[3]);
+  if (m.human_too_fast_events > 0)
+    std::printf("A person was measured faster than v_h %d time%s (up to %.2f m/s): outside the zones' assumption; %d contact%s then.\n",
+                m.human_too_fast_events, m.human_too_fast_events == 1 ? "" : "s", m.human_fastest_mps, m.contacts_fast_human,
+                m.contacts_fast_human == 1 ? "" : "s");
+  if (m.late_max_ms > 0.0)
+    std::printf("Cycle lateness p50 %.2f ms, p99 %.2f ms, max %.2f ms.\n", m.late_p50_ms, m.late_p99_ms, m.late_max_ms);
   std::printf("\nmetrics  %s/metrics.json\nevents   %s/events.json (%zu events)\nseries   %s/control.csv, %s/cycles.csv\n", out.c_str(),
               out.c_str(), s.events.size(), out.c_str(), out.c_str());
   if (plots_ok) std::printf("plots    %s/fig7.png (robot, zones, stops), %s/fig8.png (person and distance)\n", out.c_str(), out.c_str());
@@ -197,7 +216,7 @@ void add_replay_commands(CLI::App& app) {
   replay->add_option("--out", ro->session.out, "output folder")->capture_default_str();
   replay->callback([ro] {
     const robot::Model model = robot::load_model(default_urdf_path(), default_params_path());
-    const SessionCli::Setup s = ro->session.setup(model, ro->seed->count() > 0);
+    const SessionCli::Setup s = ro->session.setup(model, ro->seed->count() > 0, ro->realtime);
     const std::vector<std::uint8_t> bytes = perception::read_file_bytes(ro->file);
     const perception::SkeletonSession session = perception::load_skeleton_session(bytes, ro->session.channel, perception::SkeletonLimits{});
     const std::string first_problem = session.stats.log.first_problem.empty() ? session.stats.first_problem : session.stats.log.first_problem;
@@ -211,6 +230,7 @@ void add_replay_commands(CLI::App& app) {
     sim::RecordedHumanParams hp;
     hp.loop = !ro->once;
     hp.X_BaseCamera = s.X_BaseCamera;
+    hp.tracker = s.tracker;
     sim::RecordedHuman human(session, hp);
     sim::ensure_writable_dir(ro->session.out);
     const robot::WaypointTrajectory task(s.task.waypoints, s.task.t_wp_s);
@@ -219,6 +239,7 @@ void add_replay_commands(CLI::App& app) {
                 human.max_people(), human.max_people() == 1 ? "person" : "people", ro->once ? "" : ", looped");
     std::printf("  approach %d (%s), %s, nominal %.1f s, xi %.3f m%s\n", s.info.approach, s.info.solver.c_str(), s.task.describe().c_str(),
                 task.duration_s(), s.config.supervisor.separation.xi_m, ro->realtime ? ", at the recorded pace" : "");
+    std::fputs(describe_rules(s.config.supervisor, ro->realtime).c_str(), stdout);
 
     const std::string url = ro->telemetry.empty() ? (ro->realtime ? telemetry::kDefaultLcmUrl : "off") : ro->telemetry;
     std::unique_ptr<telemetry::TelemetryPublisher> publisher = open_telemetry(url);
@@ -268,18 +289,19 @@ void add_replay_commands(CLI::App& app) {
     if (lo->human != "lcm") throw std::runtime_error("--human '" + lo->human + "' is not available: lcm is the live human source");
     if (!(lo->duration_s >= 0.0)) throw std::runtime_error("--duration must be >= 0");
     const robot::Model model = robot::load_model(default_urdf_path(), default_params_path());
-    SessionCli::Setup s = lo->session.setup(model, lo->seed->count() > 0);
+    SessionCli::Setup s = lo->session.setup(model, lo->seed->count() > 0, true);
     s.config.supervisor.enforce_deadline = true;
     s.config.supervisor.deadline_s = s.config.supervisor.separation.t_reaction_s;
     if (lo->duration_s > 0.0) s.config.max_time_s = lo->duration_s;
     sim::ensure_writable_dir(lo->session.out);
     const perception::SkeletonLimits limits;
     perception::SkeletonSubscriber subscriber(lo->lcm_url, lo->session.channel, limits);
-    sim::LiveHuman human(subscriber, perception::HumanBodyParams{}, s.X_BaseCamera, limits.max_bodies);
+    sim::LiveHuman human(subscriber, perception::HumanBodyParams{}, s.X_BaseCamera, limits.max_bodies, s.tracker);
     const robot::WaypointTrajectory task(s.task.waypoints, s.task.t_wp_s);
     std::printf("dynzone live: Bullet Panda, skeletons on %s channel %s; approach %d (%s), %s, xi %.3f m; Ctrl-C ends\n",
                 lo->lcm_url.c_str(), lo->session.channel.c_str(), s.info.approach, s.info.solver.c_str(), s.task.describe().c_str(),
                 s.config.supervisor.separation.xi_m);
+    std::fputs(describe_rules(s.config.supervisor, true).c_str(), stdout);
     std::fflush(stdout);
     const std::string url = lo->telemetry.empty() ? lo->lcm_url : lo->telemetry;
     std::unique_ptr<telemetry::TelemetryPublisher> publisher = open_telemetry(url);

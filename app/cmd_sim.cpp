@@ -112,6 +112,7 @@ void add_sim_commands(CLI::App& app) {
     std::string scenario;
     std::string out = "sim_out";
     SessionVideoOptions video;
+    RuleOptions rules;
   };
   auto opt = std::make_shared<SimOptions>();
   CLI::App* sim_cmd = app.add_subcommand("sim", "One simulation of the paper's test bed: Bullet Panda, simulated human, supervisor");
@@ -122,12 +123,14 @@ void add_sim_commands(CLI::App& app) {
   seed->excludes(scenario);
   sim_cmd->add_option("--out", opt->out, "output folder")->capture_default_str();
   opt->common.add_to(*sim_cmd);
+  opt->rules.add_to(*sim_cmd);
   add_video_options(*sim_cmd, opt->video);
   sim_cmd->callback([opt] {
     const robot::Model model = robot::load_model(default_urdf_path(), default_params_path());
     sim::SimConfig config;
     config.supervisor.approach = parse_approach(opt->approach);
     config.supervisor.solver = parse_solver(opt->common.solver);
+    opt->rules.apply(config.supervisor);
     config.human = opt->common.human();
     config.max_time_s = opt->common.max_time_s;
     sim::RunInfo info;
@@ -174,6 +177,7 @@ void add_sim_commands(CLI::App& app) {
     std::string merge_out;
     bool merge_no_plots = false;
     std::string worker_dir;
+    std::string stop_end = "free";
   };
   auto copt = std::make_shared<CampaignCliOptions>();
   CLI::App* campaign = app.add_subcommand("campaign", "The paper's comparison: random tasks for every approach in worker processes");
@@ -184,6 +188,8 @@ void add_sim_commands(CLI::App& app) {
   campaign->add_option("--shard", copt->shard, "run only shard i of N (i/N, 1 <= i <= N); combine with `campaign merge`")->capture_default_str();
   campaign->add_option("--out", copt->out, "campaign folder (re-running the same command resumes it)")->capture_default_str();
   copt->common.add_to(*campaign);
+  campaign->add_option("--stop-end", copt->stop_end, "where a stop ends: free (minimum-jerk free end) or initial (the paper's q_s,f = q_s,i)")
+      ->capture_default_str();
   campaign->require_subcommand(0, 1);
 
   CLI::App* merge = campaign->add_subcommand("merge", "Combine the run files of campaign folders (shards) and write the summary");
@@ -215,6 +221,7 @@ void add_sim_commands(CLI::App& app) {
     o.plan.approaches = sim::parse_approaches(copt->approaches);
     o.plan.seed = copt->seed;
     o.plan.solver = parse_solver(copt->common.solver);
+    o.plan.stop_end = parse_stop_end(copt->stop_end);
     o.plan.num_waypoints = copt->common.waypoints;
     o.plan.max_time_s = copt->common.max_time_s;
     o.plan.human = copt->common.human();

@@ -19,6 +19,42 @@ struct SessionVideoOptions;
 /// --video, --stream-images URL, --stream-rate HZ, --video-size WxH.
 void add_video_options(CLI::App& cmd, SessionVideoOptions& options);
 
+/// The supervisor's rules that a user may switch, shared by `sim`, `replay`, `live` and (the stop
+/// end) `campaign`: --stop-end, --directed-speed, --static-zones, --torque-margin.
+struct RuleOptions {
+  std::string stop_end = "free";
+  std::string directed_speed = "auto";
+  std::string static_zones = "per-capsule";
+  double torque_margin = safety::StopTimeParams{}.torque_margin;
+  void add_to(CLI::App& cmd);
+  /// Sets them in `p` (whose approach is already chosen); throws std::runtime_error naming the
+  /// option and value that is not one.
+  void apply(safety::SupervisorParams& p) const;
+};
+/// "free" or "initial"; throws std::runtime_error naming --stop-end otherwise.
+robot::StopEnd parse_stop_end(const std::string& text);
+
+/// How `replay` and `live` judge the human input and the cycle's timing: --max-age, --max-gap,
+/// --late-allowance ("auto": 0 on the simulated clock, 10 ms in real time; docs/safety.md), the
+/// restart's --restart-dwell and --restart-margin, and the person tracker's --forget-after.
+struct FreshnessOptions {
+  double max_age_s = safety::SupervisorParams{}.max_human_age_s;
+  double max_gap_s = safety::SupervisorParams{}.max_human_gap_s;
+  std::string late_allowance = "auto";
+  double restart_dwell_s = safety::SupervisorParams{}.restart_dwell_s;
+  double restart_margin_m = safety::SupervisorParams{}.restart_margin_m;
+  double forget_after_s = 0.5;
+  void add_to(CLI::App& cmd);
+  /// Throws std::runtime_error naming the option that is out of range.
+  void apply(safety::SupervisorParams& p, bool realtime) const;
+};
+/// The lateness allowance of real-time sessions: measured on the development VM, where a 5 ms
+/// periodic thread wakes up to about 6 ms late every few seconds (docs/safety.md).
+inline constexpr double kRealtimeLateAllowance_s = 0.010;
+
+/// One line for the start of a session: the rules and limits in force.
+std::string describe_rules(const safety::SupervisorParams& p, bool realtime);
+
 /// "1", "2" or "3"; throws std::runtime_error naming --approach otherwise.
 safety::Approach parse_approach(const std::string& text);
 /// "exact" or "ipopt"; throws std::runtime_error naming --solver otherwise.

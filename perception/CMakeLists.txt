@@ -13,6 +13,7 @@ add_library(dynzone_perception
   bvh.cpp
   bvh_to_coco.cpp
   human_capsules.cpp
+  person_tracker.cpp
   skeleton_subscriber.cpp
   bus_recorder.cpp
 )

@@ -1,6 +1,7 @@
 #include "safety/geometry.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -79,6 +80,13 @@ double capsule_distance_m(const Capsule& first, const Capsule& second) noexcept 
 
 bool capsules_intersect(const Capsule& first, const Capsule& second) noexcept {
   return !(capsule_distance_m(first, second) > 0.0);
+}
+
+double horizontal_distance_to_z_axis_m(const Segment& segment) noexcept {
+  const Eigen::Vector2d a = segment.a_m.head<2>(), d = segment.b_m.head<2>() - a;
+  const double dd = d.squaredNorm();
+  const double t = dd > 0.0 ? std::clamp(-a.dot(d) / dd, 0.0, 1.0) : 0.0;
+  return (a + t * d).norm();
 }
 
 }  // namespace dynzone::safety

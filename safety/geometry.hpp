@@ -92,6 +92,10 @@ struct ClosestPoints {
 /// checks 1e-12 m against a brute-force oracle on 100,000 seeded random pairs, and FCL.
 [[nodiscard]] ClosestPoints closest_points(const Segment& first, const Segment& second) noexcept;
 
+/// Distance in the xy plane from the base's z axis to the segment's projection (metres): how near
+/// a capsule's axis comes to the vertical axis of the robot, whatever the heights.
+[[nodiscard]] double horizontal_distance_to_z_axis_m(const Segment& segment) noexcept;
+
 /// Signed surface distance between two capsules: segment distance - first.radius_m -
 /// second.radius_m (metres). Positive when apart, zero when touching, negative when
 /// overlapping, when it is minus the penetration depth (the length of the shortest translation

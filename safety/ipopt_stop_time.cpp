@@ -111,7 +111,7 @@ class StopTimeNlp final : public Ipopt::TNLP {
       robot::stop_state_at(start_, params_.stop_end, T, static_cast<double>(k) / (K - 1), q, qd, qdd);
       const robot::Vector7<Dual> tau = robot::inverse_dynamics<Dual>(model_, q, qd, qdd);
       for (int i = 0; i < kNumJoints; ++i) {
-        const double scale = 1.0 / model_.limits.tau_max_Nm[i];
+        const double scale = 1.0 / ((1.0 - params_.torque_margin) * model_.limits.tau_max_Nm[i]);
         tau_[static_cast<size_t>(k) * kNumJoints + i] = tau[i].value() * scale;
         dtau_[static_cast<size_t>(k) * kNumJoints + i] = tau[i].derivatives()[0] * scale;
         if (!std::isfinite(tau[i].value())) return false;

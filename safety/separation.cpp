@@ -60,11 +60,23 @@ double directed_speed(const CapsuleMotion& m, const Eigen::Vector3d& delta_unit,
 
 }  // namespace
 
+const char* to_string(DirectedSpeed mode) {
+  switch (mode) {
+    case DirectedSpeed::kEndCaps: return "end-caps";
+    case DirectedSpeed::kConservative: return "conservative";
+    case DirectedSpeed::kUndirected: return "undirected";
+  }
+  return "unknown";
+}
+
 void SeparationParams::validate() const {
   auto fail = [](const std::string& what) { throw std::invalid_argument(what); };
   if (!(t_reaction_s > 0.0) || !std::isfinite(t_reaction_s)) fail("t_reaction_s = " + std::to_string(t_reaction_s) + " must be > 0");
   if (!(v_human_mps >= 0.0) || !std::isfinite(v_human_mps)) fail("v_human_mps = " + std::to_string(v_human_mps) + " must be >= 0");
   if (!(xi_m >= 0.0) || !std::isfinite(xi_m)) fail("xi_m = " + std::to_string(xi_m) + " must be >= 0");
+  if (directed_speed != DirectedSpeed::kEndCaps && directed_speed != DirectedSpeed::kConservative &&
+      directed_speed != DirectedSpeed::kUndirected)
+    fail("directed_speed must be end-caps, conservative or undirected");
   if (num_reaction_samples < 2) fail("num_reaction_samples = " + std::to_string(num_reaction_samples) + " must be >= 2");
 }
 
@@ -103,7 +115,7 @@ Zones compute_zones(const robot::Model& model, const SeparationParams& params, c
       const CapsuleMotion& m = kin.capsules[k];
       const double r_v = model.capsules[k].radius_m;
       double v = full_speed(m, r_v, mode);
-      if (n_human > 0) {
+      if (n_human > 0 && mode != DirectedSpeed::kUndirected) {
         ClosestPoints best{0.0, 0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.0};
         double best_gap = std::numeric_limits<double>::infinity();
         for (int h = 0; h < n_human; ++h) {

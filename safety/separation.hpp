@@ -16,7 +16,8 @@
 // directed-speed option the bound covers every point of the capsule instead of the end caps:
 // max(|ȧ · δ̂|, |ḃ · δ̂|) + r_v |ω × δ̂| with a, b the segment end points and ω the link's angular
 // velocity. Without a human, or when the capsule already touches the human (no direction), v_δ
-// is the full end-cap speed. Integrals use the trapezoidal rule on the sample times.
+// is the full end-cap speed; with the `undirected` option it always is (the paper introduces the
+// directed speed as Approach 1's contribution, so Approach 2 uses the undirected one by default). Integrals use the trapezoidal rule on the sample times.
 //
 // Real-time contract: no allocation, no exceptions, no I/O.
 
@@ -35,7 +36,9 @@ inline constexpr int kMaxHumanCapsules = 60;
 enum class DirectedSpeed {
   kEndCaps,        ///< The paper's eq. (9): the end-cap extreme points.
   kConservative,   ///< Bounds every point of the capsule (adds the rotational term).
+  kUndirected,     ///< No direction: the full end-cap speed (Approach 2 as the paper presents it).
 };
+const char* to_string(DirectedSpeed mode);
 
 struct SeparationParams {
   double t_reaction_s = 0.005;      ///< Reaction time t_r = supervisor period (paper §4.3).

@@ -4,14 +4,17 @@
 
 #include <cmath>
 #include <random>
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
 namespace dynzone::safety {
 
+const char* to_string(StaticZoneShape shape) { return shape == StaticZoneShape::kUniform ? "uniform" : "per-capsule"; }
+
 std::array<StaticZoneTerms, robot::kNumCapsules> static_zones(const robot::Model& model, const SeparationParams& params,
                                                               double t_stop_wc_s, int num_configurations,
-                                                              std::uint64_t seed) {
+                                                              std::uint64_t seed, StaticZoneShape shape) {
   params.validate();
   if (!(t_stop_wc_s > 0.0)) throw std::invalid_argument("t_stop_wc_s = " + std::to_string(t_stop_wc_s) + " must be > 0");
   if (num_configurations < 1) throw std::invalid_argument("num_configurations must be >= 1");
@@ -48,12 +51,18 @@ std::array<StaticZoneTerms, robot::kNumCapsules> static_zones(const robot::Model
       }
     }
   }
+  std::array<double, robot::kNumCapsules> r_v{};
+  for (int k = 0; k < robot::kNumCapsules; ++k) r_v[k] = model.capsules[k].radius_m;
+  if (shape == StaticZoneShape::kUniform) {
+    v_max.fill(*std::max_element(v_max.begin(), v_max.end()));
+    r_v.fill(*std::max_element(r_v.begin(), r_v.end()));
+  }
   std::array<StaticZoneTerms, robot::kNumCapsules> out;
   for (int k = 0; k < robot::kNumCapsules; ++k) {
     StaticZoneTerms& z = out[k];
     z.v_robot_max_mps = v_max[k];
     z.t_stop_wc_s = t_stop_wc_s;
-    z.r_v_m = model.capsules[k].radius_m;
+    z.r_v_m = r_v[k];
     z.S_h_m = params.v_human_mps * (params.t_reaction_s + t_stop_wc_s);
     z.S_r_m = v_max[k] * params.t_reaction_s;
     z.S_s_m = v_max[k] * t_stop_wc_s / 2.0;

@@ -32,9 +32,16 @@ struct StaticZoneTerms {
   double r_sz_m = 0.0;
 };
 
+/// Approach 3 per capsule (the default: each capsule its own worst-case speed and radius) or
+/// uniform (one radius for all four, from the largest worst-case speed and the largest r_v, as the
+/// paper states a single value).
+enum class StaticZoneShape { kPerCapsule, kUniform };
+const char* to_string(StaticZoneShape shape);
+
 /// The four static zones. Throws std::invalid_argument for invalid params or t_stop_wc_s <= 0.
 std::array<StaticZoneTerms, robot::kNumCapsules> static_zones(const robot::Model& model, const SeparationParams& params,
                                                               double t_stop_wc_s, int num_configurations = 20000,
-                                                              std::uint64_t seed = 1);
+                                                              std::uint64_t seed = 1,
+                                                              StaticZoneShape shape = StaticZoneShape::kPerCapsule);
 
 }  // namespace dynzone::safety

@@ -27,6 +27,7 @@ void StopTimeParams::validate() const {
   if (!(tolerance_s > 0.0)) fail("tolerance_s = " + std::to_string(tolerance_s) + " must be > 0");
   if (num_scan_points < 2) fail("num_scan_points = " + std::to_string(num_scan_points) + " must be >= 2");
   if (num_tentative < 1) fail("num_tentative = " + std::to_string(num_tentative) + " must be >= 1");
+  if (!(torque_margin >= 0.0) || !(torque_margin <= 0.5)) fail("torque_margin = " + std::to_string(torque_margin) + " must be in [0, 0.5]");
 }
 
 const char* to_string(StopTimeStatus status) {
@@ -42,6 +43,7 @@ const char* to_string(StopTimeStatus status) {
 StopTimePlanner::StopTimePlanner(const robot::Model& model, const StopTimeParams& params)
     : model_(model), params_(params) {
   params_.validate();
+  tau_max_Nm_ = params_.planning_tau_max_Nm(model);
 }
 
 double StopTimePlanner::max_torque_ratio(const robot::JointState& start, double t_stop_s, int num_samples) {
@@ -50,7 +52,7 @@ double StopTimePlanner::max_torque_ratio(const robot::JointState& start, double 
   for (int k = 0; k < num_samples; ++k) {
     const robot::JointState s = stop.at(t_stop_s * k / (num_samples - 1));
     const robot::Vector7d tau = robot::inverse_dynamics<double>(model_, s.q_rad, s.qd_radps, s.qdd_radps2);
-    worst = std::max(worst, (tau.cwiseAbs().array() / model_.limits.tau_max_Nm.array()).maxCoeff());
+    worst = std::max(worst, (tau.cwiseAbs().array() / tau_max_Nm_.array()).maxCoeff());
   }
   evaluations_ += num_samples;
   return worst;
@@ -67,7 +69,7 @@ StopTimePlanner::Verdict StopTimePlanner::check(const robot::JointState& start, 
     const robot::Vector7d tau = robot::inverse_dynamics<double>(model_, s.q_rad, s.qd_radps, s.qdd_radps2);
     ++evaluations_;
     int joint = 0;
-    const double ratio = (tau.cwiseAbs().array() / model_.limits.tau_max_Nm.array()).maxCoeff(&joint);
+    const double ratio = (tau.cwiseAbs().array() / tau_max_Nm_.array()).maxCoeff(&joint);
     if (ratio > 1.0) {
       hint_sample_ = k;
       return Verdict{false, ratio, k, joint};
@@ -86,7 +88,7 @@ double StopTimePlanner::ratio_slope(const robot::JointState& start, double t_sto
   const robot::Vector7<robot::Dual> tau = robot::inverse_dynamics<robot::Dual>(model_, q, qd, qdd);
   ++evaluations_;
   const double sign = tau[joint].value() < 0.0 ? -1.0 : 1.0;
-  return sign * tau[joint].derivatives()[0] / model_.limits.tau_max_Nm[joint];
+  return sign * tau[joint].derivatives()[0] / tau_max_Nm_[joint];
 }
 
 StopTimeResult StopTimePlanner::solve_exact(const robot::JointState& start, double t_prev_s) {

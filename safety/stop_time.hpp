@@ -4,7 +4,7 @@
 //
 // The stop trajectory is the quintic robot::stop_trajectory from the state the robot will have
 // after the reaction time (t0 + t_r) to rest in t_s. Constraint (7), |tau_i(q_s(t), qd_s(t),
-// qdd_s(t))| <= tau_max,i, is checked at K sample times t_k = t_s k / (K - 1), k = 0..K-1, with
+// qdd_s(t))| <= (1 - torque_margin) tau_max,i, is checked at K sample times t_k = t_s k / (K - 1), k = 0..K-1, with
 // the total torque of eq. (8) (rigid body, gravity and friction).
 //
 // Approach 1 minimises w0 t_s + w1 |t_s - t_s,prev| (6) subject to (7) over
@@ -48,6 +48,13 @@ struct StopTimeParams {
   int num_scan_points = 16;            ///< Coarse scan of the exact solver; >= 2.
   int num_tentative = 10;              ///< n of Approach 2; >= 1.
   robot::StopEnd stop_end = robot::StopEnd::kMinimumJerk;
+  /// Stops are planned against (1 - torque_margin) tau_max, leaving the tracking controller's
+  /// feedback room on top of the planned torque: the controller's PD term was measured asking up
+  /// to 1.05 tau_max on stops planned exactly at the limit (docs/safety.md). In [0, 0.5].
+  double torque_margin = 0.1;
+
+  /// The torque limits stops are planned against: (1 - torque_margin) tau_max.
+  robot::Vector7d planning_tau_max_Nm(const robot::Model& model) const { return (1.0 - torque_margin) * model.limits.tau_max_Nm; }
 
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
@@ -100,6 +107,7 @@ class StopTimePlanner {
 
   const robot::Model& model_;
   StopTimeParams params_;
+  robot::Vector7d tau_max_Nm_;   // the planning limits
   int hint_sample_ = 0;    // the sample that violated last: checked first
   int evaluations_ = 0;
 };

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -20,11 +21,12 @@ CycleStatus check_inputs(const robot::Model& model, const SupervisorParams& p, c
       (measured.q_rad.array() < L.q_min_rad.array() - tol).any() || (measured.q_rad.array() > L.q_max_rad.array() + tol).any() ||
       (measured.qd_radps.cwiseAbs().array() > 1.5 * L.qd_max_radps.array()).any())
     return CycleStatus::kRobotInvalid;
-  if (!human.known || !(human.age_s <= p.max_human_age_s)) return CycleStatus::kHumanStale;
+  if (human.known && human.fault != HumanFault::kNone) return CycleStatus::kHumanInvalid;
+  if (!human.known || !(human.age_s <= p.max_human_age_s) || !(human.gap_s <= p.max_human_gap_s)) return CycleStatus::kHumanStale;
   if (human.capsules.count < 0 || human.capsules.count > kMaxHumanCapsules) return CycleStatus::kHumanInvalid;
   for (int h = 0; h < human.capsules.count; ++h)
     if (!human.capsules.capsules[h].valid()) return CycleStatus::kHumanInvalid;
-  if (!(human.age_s >= 0.0)) return CycleStatus::kHumanInvalid;
+  if (!(human.age_s >= 0.0) || !(human.gap_s >= 0.0)) return CycleStatus::kHumanInvalid;
   return CycleStatus::kOk;
 }
 
@@ -37,6 +39,10 @@ const char* to_string(Approach approach) {
     case Approach::kStaticIso: return "3";
   }
   return "?";
+}
+
+DirectedSpeed default_directed_speed(Approach approach) {
+  return approach == Approach::kTentative ? DirectedSpeed::kUndirected : DirectedSpeed::kEndCaps;
 }
 
 const char* to_string(StopSolver solver) { return solver == StopSolver::kExact ? "exact" : "ipopt"; }
@@ -65,6 +71,16 @@ const char* to_string(CycleStatus status) {
   return "unknown";
 }
 
+const char* to_string(HumanFault fault) {
+  switch (fault) {
+    case HumanFault::kNone: return "none";
+    case HumanFault::kUnplaceable: return "unplaceable";
+    case HumanFault::kTooManyPeople: return "too_many_people";
+    case HumanFault::kBadTimestamp: return "bad_timestamp";
+  }
+  return "unknown";
+}
+
 bool forces_stop(CycleStatus status) { return status != CycleStatus::kOk && status != CycleStatus::kSolverFallback; }
 
 void SupervisorParams::validate() const {
@@ -74,7 +90,19 @@ void SupervisorParams::validate() const {
   separation.validate();
   stop_time.validate();
   if (ipopt.max_iterations < 1) fail("ipopt.max_iterations = " + std::to_string(ipopt.max_iterations) + " must be >= 1");
-  if (!(max_human_age_s > 0.0)) fail("max_human_age_s = " + std::to_string(max_human_age_s) + " must be > 0");
+  if (!(max_human_age_s > 0.0) || !std::isfinite(max_human_age_s))
+    fail("max_human_age_s = " + std::to_string(max_human_age_s) + " must be > 0");
+  if (!(max_human_gap_s > 0.0) || !std::isfinite(max_human_gap_s))
+    fail("max_human_gap_s = " + std::to_string(max_human_gap_s) + " must be > 0");
+  if (!(late_allowance_s >= 0.0) || !(late_allowance_s <= 1.0))
+    fail("late_allowance_s = " + std::to_string(late_allowance_s) + " must be in [0, 1]");
+  if (!(standstill_qd_radps > 0.0) || !std::isfinite(standstill_qd_radps))
+    fail("standstill_qd_radps = " + std::to_string(standstill_qd_radps) + " must be > 0");
+  if (!(restart_dwell_s >= 0.0) || !std::isfinite(restart_dwell_s))
+    fail("restart_dwell_s = " + std::to_string(restart_dwell_s) + " must be >= 0");
+  if (!(restart_margin_m >= 0.0) || !std::isfinite(restart_margin_m))
+    fail("restart_margin_m = " + std::to_string(restart_margin_m) + " must be >= 0");
+  if (restart_lookahead_samples < 1) fail("restart_lookahead_samples = " + std::to_string(restart_lookahead_samples) + " must be >= 1");
   if (!(q_limit_tolerance_rad >= 0.0)) fail("q_limit_tolerance_rad = " + std::to_string(q_limit_tolerance_rad) + " must be >= 0");
   if (!(deadline_s > 0.0)) fail("deadline_s = " + std::to_string(deadline_s) + " must be > 0");
 }
@@ -86,8 +114,8 @@ Supervisor::Supervisor(const robot::Model& model, const robot::WaypointTrajector
     ipopt_ = std::make_unique<IpoptStopTimeSolver>(model, params_.stop_time, params_.ipopt);
   if (params_.approach == Approach::kStaticIso) {
     SeparationParams sep = params_.separation;
-    sep.t_reaction_s = kReactionHorizonPeriods * params_.separation.t_reaction_s;
-    static_zones_ = static_zones(model, sep, params_.stop_time.t_stop_wc_s);
+    sep.t_reaction_s = horizon_s();
+    static_zones_ = static_zones(model, sep, params_.stop_time.t_stop_wc_s, 20000, 1, params_.static_zones);
   }
   t_prev_stop_s_ = params_.stop_time.t_stop_wc_s;
   // Until the first cycle the reference is the nominal task from its start.
@@ -95,6 +123,10 @@ Supervisor::Supervisor(const robot::Model& model, const robot::WaypointTrajector
 }
 
 Supervisor::~Supervisor() = default;
+
+double Supervisor::horizon_s() const {
+  return kReactionHorizonPeriods * params_.separation.t_reaction_s + params_.late_allowance_s;
+}
 
 TrajectoryView Supervisor::view(const Ref& ref) const {
   switch (ref.kind) {
@@ -114,6 +146,11 @@ StopTimeResult Supervisor::plan_stop(const robot::JointState& start) {
     case Approach::kOptimized:
       if (ipopt_) {
         r = ipopt_->solve(start, t_prev_stop_s_, &out_.solver_iterations);
+        // Before the paper's worst case: the previous cycle's stop time, if it still passes the check.
+        if (r.status == StopTimeStatus::kInfeasibleFallback && t_prev_stop_s_ < r.t_stop_s && planner_.feasible(start, t_prev_stop_s_)) {
+          r.t_stop_s = t_prev_stop_s_;
+          r.status = StopTimeStatus::kOptimal;
+        }
       } else {
         r = planner_.solve_exact(start, t_prev_stop_s_);
         out_.solver_iterations = r.torque_evaluations;
@@ -134,7 +171,7 @@ StopTimeResult Supervisor::plan_stop(const robot::JointState& start) {
 
 void Supervisor::size_zones(double t0_s, const Ref& reference, const HumanInput& human) {
   const TrajectoryView ref = view(reference);
-  const double horizon_s = kReactionHorizonPeriods * params_.separation.t_reaction_s;
+  const double horizon_s = this->horizon_s();
   const robot::JointState start = ref.at(t0_s + horizon_s);
   const StopTimeResult stop = plan_stop(start);
   out_.t_stop_s = stop.t_stop_s;
@@ -165,44 +202,106 @@ void Supervisor::size_zones(double t0_s, const Ref& reference, const HumanInput&
 }
 
 void Supervisor::engage_stop(double t0_s) {
-  const double t_r = params_.separation.t_reaction_s;
-  // The stop the previous cycle's zones were sized for starts now + t_r on this very reference;
-  // engage it. Without one (the first cycle, or a reference that changed) plan a stop from there.
+  // The stop the previous cycle's zones were sized for starts at t0 + t_r + late allowance on this
+  // very reference; engage it. Without one (a reference that changed) plan a stop from there.
+  const double t_begin = t0_s + params_.separation.t_reaction_s + params_.late_allowance_s;
   const bool covered = previous_candidate_.valid && previous_candidate_.reference.kind == current_.kind &&
                        previous_candidate_.reference.t_start_s == current_.t_start_s &&
-                       std::abs(previous_candidate_.t_start_s - (t0_s + t_r)) < 1e-9;
+                       std::abs(previous_candidate_.t_start_s - t_begin) < 1e-9;
   if (covered) {
     stop_ = previous_candidate_stop_;
   } else {
-    const robot::JointState start = view(current_).at(t0_s + t_r);
+    const robot::JointState start = view(current_).at(t_begin);
     const StopTimeResult r = planner_.solve_exact(start, params_.stop_time.t_stop_wc_s);
     stop_ = robot::stop_trajectory(finite(start) ? start : robot::JointState{}, r.t_stop_s, params_.stop_time.stop_end);
   }
   previous_ = current_;
-  current_ = Ref{RefKind::kStop, t0_s + t_r};
-  switch_time_s_ = t0_s + t_r;
+  current_ = Ref{RefKind::kStop, t_begin};
+  switch_time_s_ = t_begin;
   out_.state = SupervisorState::kStopping;
   out_.stop_engaged = true;
+  out_.stop_start_s = t_begin;
+  out_.stop_duration_s = stop_.duration_s();
+  clear_ = false;
+}
+
+void Supervisor::hold(double t0_s, const robot::Vector7d& q_rad) {
+  robot::JointState rest;
+  rest.q_rad = q_rad;
+  stop_ = robot::stop_trajectory(rest, params_.stop_time.t_stop_min_s, robot::StopEnd::kInitial);
+  previous_ = current_;
+  current_ = Ref{RefKind::kStop, t0_s};
+  switch_time_s_ = t0_s;
+  out_.state = SupervisorState::kStopped;
+  out_.stop_engaged = true;
+  out_.stop_start_s = t0_s;
+  out_.stop_duration_s = 0.0;
+  clear_ = false;
+}
+
+bool Supervisor::lookahead_clear(double t0_s, const HumanInput& human, ZoneCheck& tightest) {
+  // Predictions: the exact planner (or Approach 2's tentative times, or 3's static zones) at each
+  // sample, without touching the previous cycle's stop time.
+  const TrajectoryView ref = view(Ref{RefKind::kRestart, t0_s});
+  const int n = params_.restart_lookahead_samples;
+  SeparationParams sep = params_.separation;
+  sep.t_reaction_s = horizon_s();
+  if (std::isfinite(human.age_s) && human.age_s > 0.0) sep.xi_m += sep.v_human_mps * human.age_s;
+  tightest = ZoneCheck{};
+  tightest.zone_clearance_m = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < n; ++j) {
+    const double t = n > 1 ? t0_s + 0.5 * restart_.duration_s() * j / (n - 1) : t0_s;
+    ZoneCheck check;
+    if (params_.approach == Approach::kStaticIso) {
+      const robot::RobotCapsules caps = robot::robot_capsules(model_, robot::forward_kinematics(model_, ref.at(t).q_rad));
+      Zones zones;
+      for (int k = 0; k < robot::kNumCapsules; ++k) {
+        const StaticZoneTerms& z = static_zones_[k];
+        const double r = z.r_sz_m + (sep.xi_m - params_.separation.xi_m);
+        zones[k] = ZoneTerms{Capsule{Segment{caps[k].a_Base_m, caps[k].b_Base_m}, r}, z.r_v_m, z.S_r_m, z.S_s_m, z.S_h_m, r};
+      }
+      check = check_zones(zones, human.capsules);
+    } else {
+      const robot::JointState start = ref.at(t + sep.t_reaction_s);
+      const StopTimeResult stop = params_.approach == Approach::kTentative ? planner_.solve_tentative(start)
+                                                                             : planner_.solve_exact(start, params_.stop_time.t_stop_wc_s);
+      lookahead_stop_ = robot::stop_trajectory(finite(start) ? start : robot::JointState{}, stop.t_stop_s, params_.stop_time.stop_end);
+      const Zones zones =
+          compute_zones(model_, sep, ref, t, lookahead_stop_, stop.t_stop_s, params_.stop_time.num_samples, human.capsules);
+      check = check_zones(zones, human.capsules);
+    }
+    if (check.intersect || !(check.zone_clearance_m >= tightest.zone_clearance_m)) tightest = check;
+    if (check.intersect || !(check.zone_clearance_m > params_.restart_margin_m)) return false;
+  }
+  return true;
 }
 
 const CycleOutput& Supervisor::step(double t0_s, const robot::JointState& measured, const HumanInput& human, double late_s) {
   const auto t_begin = std::chrono::steady_clock::now();
   const SupervisorState before = out_.state;
-  out_ = CycleOutput{};
+  out_.zones = Zones{};
+  out_.check = ZoneCheck{};
   out_.t_s = t0_s;
   out_.state = before;
   out_.status = check_inputs(model_, params_, measured, human);
+  out_.stop_engaged = out_.restart_engaged = false;
+  out_.stop_start_s = out_.stop_duration_s = 0.0;
+  out_.t_stop_s = 0.0;
+  out_.solver_status = StopTimeStatus::kOptimal;
+  out_.solver_iterations = 0;
   const double t_wp = task_.t_wp_s();
   const int n_waypoints = static_cast<int>(task_.waypoints().size()) - 1;
 
   // Transitions whose time has come.
-  if (out_.state == SupervisorState::kStopping && t0_s >= current_.t_start_s + stop_.duration_s())
+  if (out_.state == SupervisorState::kStopping && t0_s >= current_.t_start_s + stop_.duration_s() &&
+      measured.qd_radps.norm() < params_.standstill_qd_radps)
     out_.state = SupervisorState::kStopped;
   if (out_.state == SupervisorState::kRestarting && t0_s >= current_.t_start_s + restart_.duration_s()) {
     // Arrived at the way point: the nominal task continues from it.
     const double t_arrival = current_.t_start_s + restart_.duration_s();
     previous_ = current_;
     current_ = Ref{RefKind::kNominal, t_arrival - target_waypoint_ * t_wp};
+    nominal_start_s_ = current_.t_start_s;
     switch_time_s_ = t_arrival;
     out_.state = SupervisorState::kTracking;
   }
@@ -220,21 +319,47 @@ const CycleOutput& Supervisor::step(double t0_s, const robot::JointState& measur
     case SupervisorState::kTracking:
     case SupervisorState::kRestarting:
       size_zones(t0_s, current_, human);
-      if (forced || forces_stop(out_.status) || out_.check.intersect) engage_stop(t0_s);
+      if (forced || forces_stop(out_.status) || out_.check.intersect) {
+        // At the first cycle the robot is still at its start: hold it there instead of braking
+        // from a motion it has not begun.
+        if (first_cycle_) hold(t0_s, view(current_).at(t0_s).q_rad);
+        else engage_stop(t0_s);
+      }
       break;
     case SupervisorState::kStopping:
     case SupervisorState::kFinished:
       size_zones(t0_s, current_, human);
       break;
     case SupervisorState::kStopped: {
-      // Would the restart be safe? Size the zones of its first cycle; engage it if they are clear.
+      // Would the restart be safe over its look-ahead, for long enough? Engage it then.
       const robot::Vector7d q_here = view(current_).at(t0_s).q_rad;
-      restart_ = robot::restart_trajectory(model_, q_here, task_.waypoints()[std::min(target_waypoint_, n_waypoints)]);
-      const Ref candidate{RefKind::kRestart, t0_s};
-      size_zones(t0_s, candidate, human);
-      if (!forced && !forces_stop(out_.status) && !out_.check.intersect) {
+      const int target = std::min(target_waypoint_, n_waypoints);
+      // Never arrive before the interrupted nominal schedule would have.
+      const double not_before_s = nominal_start_s_ + target * t_wp - t0_s;
+      const robot::Quintic fastest = robot::restart_trajectory(model_, q_here, task_.waypoints()[target], std::max(0.01, not_before_s));
+      // The fastest restart whose look-ahead is clear: a slower one has smaller zones, so the robot
+      // can creep past a person standing near its path instead of restarting and stopping again.
+      bool clear = false;
+      ZoneCheck tightest;
+      for (double slowdown : kRestartSlowdowns) {
+        restart_ = robot::restart_trajectory(model_, q_here, task_.waypoints()[target], slowdown * fastest.duration_s());
+        if ((clear = lookahead_clear(t0_s, human, tightest))) break;
+      }
+      // This cycle's own zones for the restart chosen (the configured solver), with the margin.
+      size_zones(t0_s, Ref{RefKind::kRestart, t0_s}, human);
+      clear = clear && !out_.check.intersect && out_.check.zone_clearance_m > params_.restart_margin_m && !forced &&
+              !forces_stop(out_.status);
+      if (!clear && !out_.check.intersect && tightest.robot_capsule >= 0) {
+        // Say what holds the robot: the tightest pair of the look-ahead.
+        out_.check.robot_capsule = tightest.robot_capsule;
+        out_.check.human_capsule = tightest.human_capsule;
+        out_.check.zone_clearance_m = std::min(out_.check.zone_clearance_m, tightest.zone_clearance_m);
+      }
+      if (clear && !clear_) clear_since_s_ = t0_s;
+      clear_ = clear;
+      if (clear && t0_s - clear_since_s_ >= params_.restart_dwell_s - 1e-9) {
         previous_ = current_;
-        current_ = candidate;
+        current_ = Ref{RefKind::kRestart, t0_s};
         switch_time_s_ = t0_s;
         out_.state = SupervisorState::kRestarting;
         out_.restart_engaged = true;
@@ -246,7 +371,7 @@ const CycleOutput& Supervisor::step(double t0_s, const robot::JointState& measur
 
   out_.compute_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
   out_.late_s = late_s;
-  if (params_.enforce_deadline && !(late_s + out_.compute_time_s <= params_.deadline_s)) {
+  if (params_.enforce_deadline && !(late_s + out_.compute_time_s <= params_.deadline_s + params_.late_allowance_s)) {
     // A late decision is no decision: stop, or undo a restart this cycle engaged.
     if (out_.status == CycleStatus::kOk || out_.status == CycleStatus::kSolverFallback) out_.status = CycleStatus::kDeadlineMissed;
     if (out_.restart_engaged) {
@@ -254,10 +379,13 @@ const CycleOutput& Supervisor::step(double t0_s, const robot::JointState& measur
       switch_time_s_ = t0_s;
       out_.state = SupervisorState::kStopped;
       out_.restart_engaged = false;
+      clear_ = false;
     } else if (out_.state == SupervisorState::kTracking || out_.state == SupervisorState::kRestarting) {
-      engage_stop(t0_s);
+      if (first_cycle_) hold(t0_s, view(current_).at(t0_s).q_rad);
+      else engage_stop(t0_s);
     }
   }
+  first_cycle_ = false;
   return out_;
 }
 

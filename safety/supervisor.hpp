@@ -16,10 +16,35 @@
 // detects a danger it engages exactly that stop. Sizing for a stop at t0 + t_r, as the paper's
 // text reads, leaves one t_r uncovered: the simulation campaign found a contact that way.
 //
-// Fail closed: a non-finite or out-of-range robot state, human data that is invalid or older than
-// max_human_age_s, a stop-time solver error or a missed deadline each have a named CycleStatus and
-// stop the robot (or keep it stopped). No feasible stop time is not an error: the paper's rule uses
-// t_s,wc, and the status says kSolverFallback.
+// Lateness allowance. With late_allowance_s = a > 0 every stop a cycle at t0 engages begins at
+// t0 + t_r + a instead of t0 + t_r, and the zones cover the motion over [t0, t0 + 2 t_r + a]: a cycle
+// that starts late by up to a (timer jitter of a real-time thread) still engages exactly the stop
+// the previous cycle's zones were sized for, so it need not brake. A cycle later than that (late_s
+// + compute time > deadline_s + a, when deadlines are enforced) is a missed deadline: stop.
+//
+// Freshness. The human input carries two times: its age (capture of the newest data → now; the
+// human's reach grows by v_h × age) and its gap (arrival of the newest list → now). A tracker's
+// latency only enlarges the zones; the robot stops when the age exceeds max_human_age_s (the data
+// is too old to be useful) or the gap exceeds max_human_gap_s (the tracker has gone quiet).
+//
+// Restart without chatter. Once a stop trajectory has ended the robot is "stopped" only when its
+// measured joint speed is below standstill_qd_radps. While stopped, each cycle sizes the zones of
+// the restart over its look-ahead: restart_lookahead_samples times from the restart's start to its
+// peak speed (half its duration), each with the stop that would start there. The restart is
+// engaged when every one of them clears the human by more than restart_margin_m, in every cycle of
+// the last restart_dwell_s. The restart is the fastest of kRestartSlowdowns × the limit-based
+// restart whose look-ahead is clear (a slower one has smaller zones). A restart never reaches its way point earlier than the interrupted
+// nominal schedule would have (so T-TIME is never below the nominal task's duration).
+//
+// The first cycle. If the zones touch (or the input is bad) at the first cycle, the robot holds its
+// start configuration: it starts stopped (a stop of duration 0), and starts through the restart
+// rule above.
+//
+// Fail closed: a non-finite or out-of-range robot state, human data that is invalid, too old or
+// gapped, a stop-time solver error or a missed deadline each have a named CycleStatus and stop the
+// robot (or keep it stopped). No feasible stop time is not an error: the paper's rule uses t_s,wc,
+// and the status says kSolverFallback; the `ipopt` solver first keeps the previous cycle's stop
+// time if it is still feasible.
 //
 // Real-time contract: step() does not allocate, throw or do I/O with the `exact` solver (Approaches
 // 1 and 2) and with Approach 3; the `ipopt` solver allocates inside Ipopt. One instance per thread.
@@ -31,6 +56,7 @@
 #include "safety/static_zones.hpp"
 #include "safety/stop_time.hpp"
 
+#include <array>
 #include <memory>
 
 namespace dynzone::safety {
@@ -38,12 +64,18 @@ namespace dynzone::safety {
 enum class Approach { kOptimized = 1, kTentative = 2, kStaticIso = 3 };
 
 /// The reaction horizon in supervisor periods: a cycle at t0 sizes its zones for a stop that
-/// starts at t0 + kReactionHorizonPeriods t_r (see the top and docs/safety.md); Approach 3's static
-/// zones use the same horizon in place of t_r.
+/// starts at t0 + kReactionHorizonPeriods t_r + late_allowance_s (see the top and docs/safety.md);
+/// Approach 3's static zones use the same horizon in place of t_r.
 inline constexpr double kReactionHorizonPeriods = 2.0;
+/// Durations tried for a restart, as multiples of the fastest (limit-based) one.
+inline constexpr std::array<double, 5> kRestartSlowdowns{1.0, 1.5, 2.0, 3.0, 4.0};
 enum class StopSolver { kExact, kIpopt };
 const char* to_string(Approach approach);
 const char* to_string(StopSolver solver);
+/// The speed the zones use by default: the directed speed (9) for Approaches 1 and 3, the
+/// undirected end-cap speed for Approach 2 (the paper presents the directed speed as Approach 1's
+/// contribution over the tentative stop times of [22]).
+DirectedSpeed default_directed_speed(Approach approach);
 
 enum class SupervisorState { kTracking, kStopping, kStopped, kRestarting, kFinished };
 const char* to_string(SupervisorState state);
@@ -52,8 +84,8 @@ enum class CycleStatus {
   kOk,
   kSolverFallback,   ///< No feasible stop time: t_s,wc used (paper's rule); not a stop by itself.
   kRobotInvalid,     ///< Measured robot state non-finite or outside the joint limits → stop.
-  kHumanInvalid,     ///< Human capsules non-finite, negative radius or a bad count → stop.
-  kHumanStale,       ///< Newest human data older than max_human_age_s (or none yet) → stop.
+  kHumanInvalid,     ///< Human capsules non-finite, negative radius, a bad count, or a source fault → stop.
+  kHumanStale,       ///< No human data yet, data older than max_human_age_s or a gap over max_human_gap_s → stop.
   kSolverError,      ///< The stop-time solver could not evaluate the problem → stop.
   kDeadlineMissed,   ///< The cycle took longer than deadline_s (when enforced) → stop.
 };
@@ -67,20 +99,41 @@ struct SupervisorParams {
   SeparationParams separation;
   StopTimeParams stop_time;
   IpoptOptions ipopt;
-  double max_human_age_s = 0.1;        ///< Older human data means "human unknown": stop.
+  StaticZoneShape static_zones = StaticZoneShape::kPerCapsule;   ///< Approach 3's zones.
+  /// Human data whose capture lies further back means "human unknown": stop. 0.25 s admits a 30 Hz
+  /// tracker with up to 150 ms latency and 2 missed frames (docs/safety.md).
+  double max_human_age_s = 0.25;
+  /// No new list for longer than this means "human unknown": stop (6 periods of a 30 Hz tracker).
+  double max_human_gap_s = 0.2;
   double q_limit_tolerance_rad = 1e-3; ///< Measured positions may exceed the limits by this much.
   bool enforce_deadline = false;       ///< Live: a cycle slower than deadline_s is a missed deadline.
   double deadline_s = 0.005;           ///< Usually t_r.
+  double late_allowance_s = 0.0;       ///< Cycle lateness the zones are sized for (see the top); >= 0.
+  double standstill_qd_radps = 0.01;   ///< |qd| below which a robot whose stop has ended is stopped.
+  double restart_dwell_s = 0.1;        ///< The restart look-ahead must be clear this long (3 frames of a 30 Hz tracker).
+  double restart_margin_m = 0.05;      ///< ... by this clearance (tracker noise + one 30 Hz frame at v_h).
+  int restart_lookahead_samples = 5;   ///< Times from the restart's start to its peak speed; >= 1.
 
   /// Throws std::invalid_argument naming the first field out of range (all sub-structs too).
   void validate() const;
 };
 
+/// Why a human source cannot vouch for its data (each stops the robot, kHumanInvalid).
+enum class HumanFault {
+  kNone,
+  kUnplaceable,      ///< A person was reported whose torso cannot be placed (no neck, no shoulder).
+  kTooManyPeople,    ///< More people tracked than kMaxHumanCapsules allows.
+  kBadTimestamp,     ///< The newest list's capture time lies after its publication.
+};
+const char* to_string(HumanFault fault);
+
 /// The human as the supervisor sees it this cycle.
 struct HumanInput {
   HumanCapsules capsules;
-  double age_s = 0.0;      ///< Age of the newest data; its reach grows by v_h * age.
+  double age_s = 0.0;      ///< Since the capture of the newest data; its reach grows by v_h * age.
+  double gap_s = 0.0;      ///< Since the newest list arrived (<= age_s).
   bool known = false;      ///< False until a source has delivered anything.
+  HumanFault fault = HumanFault::kNone;
 };
 
 /// Everything one cycle decided and measured; telemetry and metrics read it.
@@ -88,9 +141,11 @@ struct CycleOutput {
   double t_s = 0.0;                     ///< Cycle time t0.
   SupervisorState state = SupervisorState::kTracking;
   CycleStatus status = CycleStatus::kOk;
-  bool stop_engaged = false;            ///< This cycle engaged a stop (β = 0 from t0 + t_r).
+  bool stop_engaged = false;            ///< This cycle engaged a stop (β = 0 from stop_start_s).
   bool restart_engaged = false;         ///< This cycle engaged a restart.
-  double t_stop_s = 0.0;                ///< Stop time of the zones.
+  double stop_start_s = 0.0;            ///< With stop_engaged: when the engaged stop begins.
+  double stop_duration_s = 0.0;         ///< With stop_engaged: its duration (0: held at the start).
+  double t_stop_s = 0.0;                ///< Stop time of the zones (the stop a later cycle may engage).
   StopTimeStatus solver_status = StopTimeStatus::kOptimal;
   int solver_iterations = 0;            ///< Ipopt iterations, or torque evaluations of `exact`.
   double compute_time_s = 0.0;          ///< Wall-clock time of step() (not deterministic).
@@ -133,7 +188,12 @@ class Supervisor {
   };
   StopTimeResult plan_stop(const robot::JointState& start);
   void size_zones(double t0_s, const Ref& reference, const HumanInput& human);
+  /// Is the restart (restart_ from t0) clear over its look-ahead by restart_margin_m? `tightest`
+  /// receives the check of the sample with the least clearance.
+  bool lookahead_clear(double t0_s, const HumanInput& human, ZoneCheck& tightest);
   void engage_stop(double t0_s);
+  void hold(double t0_s, const robot::Vector7d& q_rad);
+  double horizon_s() const;
 
   const robot::Model& model_;
   const robot::WaypointTrajectory& task_;
@@ -144,10 +204,14 @@ class Supervisor {
 
   Ref current_, previous_;
   double switch_time_s_ = 0.0;    // reference() uses previous_ before this time
-  robot::Quintic stop_, restart_, candidate_stop_, previous_candidate_stop_;
+  robot::Quintic stop_, restart_, candidate_stop_, previous_candidate_stop_, lookahead_stop_;
   Candidate candidate_, previous_candidate_;
   double t_prev_stop_s_ = 0.0;
   int target_waypoint_ = 1;
+  double nominal_start_s_ = 0.0;   // t_start_s of the nominal schedule a restart may not outrun
+  double clear_since_s_ = 0.0;     // the restart look-ahead has been clear since then
+  bool clear_ = false;
+  bool first_cycle_ = true;
   CycleOutput out_;
 };
 

@@ -468,6 +468,7 @@ std::string CampaignPlan::to_json() const {
   j["approaches"] = approaches;
   j["seed"] = seed;
   j["solver"] = safety::to_string(solver);
+  j["stop_end"] = stop_end == robot::StopEnd::kInitial ? "initial" : "free";
   j["waypoints"] = num_waypoints;
   j["max_time_s"] = max_time_s;
   j["human"] = human_json(human);
@@ -490,6 +491,10 @@ CampaignPlan CampaignPlan::from_json(const std::string& text, const std::string&
     const std::string solver = r.at(j, "solver").get<std::string>();
     if (solver != "exact" && solver != "ipopt") throw std::runtime_error(where + ": solver '" + solver + "' is not exact or ipopt");
     p.solver = solver == "exact" ? safety::StopSolver::kExact : safety::StopSolver::kIpopt;
+    // Plans written before the option existed used the free end.
+    const std::string stop_end = j.contains("stop_end") ? r.at(j, "stop_end").get<std::string>() : "free";
+    if (stop_end != "free" && stop_end != "initial") throw std::runtime_error(where + ": stop_end '" + stop_end + "' is not free or initial");
+    p.stop_end = stop_end == "initial" ? robot::StopEnd::kInitial : robot::StopEnd::kMinimumJerk;
     p.num_waypoints = r.at(j, "waypoints").get<int>();
     p.max_time_s = r.num(j, "max_time_s");
     p.human = human_from_json(r.at(j, "human"), r);
@@ -508,6 +513,8 @@ SimConfig sim_config(const CampaignPlan& plan, int approach) {
   SimConfig c;
   c.supervisor.approach = static_cast<safety::Approach>(approach);
   c.supervisor.solver = plan.solver;
+  c.supervisor.stop_time.stop_end = plan.stop_end;
+  c.supervisor.separation.directed_speed = safety::default_directed_speed(c.supervisor.approach);
   c.human = plan.human;
   c.max_time_s = plan.max_time_s;
   return c;
@@ -631,7 +638,8 @@ std::string summary_markdown(const CampaignPlan& plan, const std::vector<RunReco
   std::ostringstream md;
   md << "# Campaign summary\n\n"
      << plan.runs << " random tasks (seeds " << plan.seed << "–" << plan.task_seed(plan.runs - 1) << ", " << plan.num_waypoints
-     << " way points each) per approach, Approach 1 solver `" << safety::to_string(plan.solver) << "`; " << runs.size() << " of "
+ << " way points each) per approach, Approach 1 solver `" << safety::to_string(plan.solver) << "`, stop end `"
+     << (plan.stop_end == robot::StopEnd::kInitial ? "initial" : "free") << "`; " << runs.size() << " of "
      << plan.num_jobs() << " simulations present" << (static_cast<int>(runs.size()) == plan.num_jobs() ? "" : " (INCOMPLETE)")
      << ".\nValues: mean ± standard deviation (minimum, maximum) over the simulations; t_s and r_sz are each "
         "simulation's RMS over its supervisor cycles (layout of the paper's Table 2).\n\n"

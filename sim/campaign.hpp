@@ -39,6 +39,7 @@ struct CampaignPlan {
   std::vector<int> approaches{1, 2, 3};
   std::uint64_t seed = 1;                ///< Run r uses the task of seed + r.
   safety::StopSolver solver = safety::StopSolver::kExact;
+  robot::StopEnd stop_end = robot::StopEnd::kMinimumJerk;   ///< `--stop-end free` (default) or `initial`.
   int num_waypoints = 5;                 ///< Way points per random task (paper: 5).
   double max_time_s = 300.0;             ///< Simulated-time limit of each run.
   HumanParams human;

@@ -7,6 +7,7 @@
 // the runner's thread only; it must not allocate or throw (the runner calls it between
 // supervisor cycles at 1 kHz).
 
+#include "perception/person_tracker.hpp"
 #include "safety/supervisor.hpp"
 
 #include <Eigen/Core>
@@ -17,7 +18,11 @@ namespace dynzone::sim {
 
 /// The human at one instant, as the supervisor sees it, and what the time series records of it.
 struct HumanObservation {
-  safety::HumanInput input;                              ///< Capsules (base frame), age, known.
+  safety::HumanInput input;                              ///< What the supervisor checks: capsules (base frame), age, gap, fault.
+  /// Where the people are as best known, for distances and contacts in the metrics: the newest
+  /// sighting of every tracked person, not grown (the simulated human: the truth).
+  safety::HumanCapsules sighted;
+  perception::TrackSummary tracks;                       ///< Sources that track people (recorded, live).
   bool has_floor_pose = false;                           ///< The floor pose below is known (simulated human).
   Eigen::Vector2d p_Base_m = Eigen::Vector2d::Zero();    ///< Chest axis on the floor.
   double heading_rad = 0.0;

@@ -3,11 +3,13 @@
 // valid list from a SkeletonSubscriber (perception/skeleton_subscriber.hpp), turned into the six
 // capsules per person like a recorded session (sim/recorded_human.hpp, same frame rules).
 //
-// Age. The age of the human is the time since the list arrived (steady clock) plus the tracker's
-// own latency (its utime minus capture_utime, when it gives both and the difference is in
-// [0, 1] s). The session runs in real time, so the supervisor sees it grow between lists; past its
-// max_human_age_s the human is unknown and the robot stops. Before the first list the human is
-// unknown.
+// Times. Each list reaches the person tracker (perception/person_tracker.hpp, the same rules as a
+// recorded session) with its arrival time (steady clock, on the session clock) and its capture
+// time: the arrival minus the tracker's own latency (its utime minus capture_utime, when it gives
+// capture_utime; nothing is clipped: a list stamped as captured after its publication is a fault,
+// and one stamped seconds ago is seconds old). The session runs in real time, so the supervisor
+// sees age and gap grow between lists; past its limits the human is unknown and the robot stops.
+// Before the first list the human is unknown.
 //
 // Thread contract: observe() on the session thread only. It copies a list only when a new one
 // has arrived, into storage reserved for the subscriber's max_bodies, so it does not allocate
@@ -30,7 +32,7 @@ class LiveHuman final : public HumanSource {
   /// `subscriber` must outlive the source. Lists not in the base frame need X_BaseCamera; without
   /// it they are counted (frame_rejects()) and do not refresh the human.
   LiveHuman(const perception::SkeletonSubscriber& subscriber, const perception::HumanBodyParams& body,
-            std::optional<Eigen::Isometry3d> X_BaseCamera, int max_bodies);
+            std::optional<Eigen::Isometry3d> X_BaseCamera, int max_bodies, const perception::PersonTrackerParams& tracker = {});
 
   void observe(double t_s, HumanObservation& out) override;
 
@@ -43,9 +45,7 @@ class LiveHuman final : public HumanSource {
   std::optional<Eigen::Isometry3d> X_BaseCamera_;
   perception::SkeletonList list_;
   std::uint64_t sequence_ = 0;
-  bool known_ = false;
-  std::chrono::steady_clock::time_point arrived_{};
-  double latency_s_ = 0.0;
+  perception::PersonTracker tracker_;
   safety::HumanCapsules capsules_;
   std::int64_t lists_used_ = 0;
   std::int64_t frame_rejects_ = 0;

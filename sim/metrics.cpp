@@ -14,14 +14,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-/// Distance in the xy plane from the origin to the segment's projection.
-double horizontal_distance_to_axis_m(const safety::Segment& s) {
-  const Eigen::Vector2d a = s.a_m.head<2>(), d = s.b_m.head<2>() - a;
-  const double dd = d.squaredNorm();
-  const double t = dd > 0.0 ? std::clamp(-a.dot(d) / dd, 0.0, 1.0) : 0.0;
-  return (a + t * d).norm();
-}
-
 nlohmann::json number(double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); }
 
 template <typename Range>
@@ -42,14 +34,14 @@ void MetricsParams::validate() const {
 std::vector<Interval> braking_intervals(const TimeSeries& series) {
   std::vector<Interval> out;
   for (const CycleSample& c : series.cycles)
-    if (c.stop_engaged) out.push_back({c.t_s + series.t_reaction_s, c.t_s + series.t_reaction_s + c.t_stop_s});
+    if (c.stop_engaged) out.push_back({c.stop_start_s, c.stop_start_s + c.stop_duration_s});
   return out;
 }
 
 std::vector<Interval> stop_periods(const TimeSeries& series) {
   std::vector<Interval> out;
   for (const CycleSample& c : series.cycles) {
-    if (c.stop_engaged) out.push_back({c.t_s + series.t_reaction_s, series.t_end_s});
+    if (c.stop_engaged) out.push_back({c.stop_start_s, std::max(c.stop_start_s, series.t_end_s)});
     if (c.restart_engaged && !out.empty()) out.back().end_s = c.t_s;
   }
   return out;
@@ -65,7 +57,7 @@ std::vector<Interval> standstill_intervals(const TimeSeries& series) {
 bool human_in_workspace(const safety::HumanCapsules& human, double r_ws_m) {
   for (int h = 0; h < human.count; ++h) {
     const safety::Capsule& c = human.capsules[h];
-    if (horizontal_distance_to_axis_m(c.axis) < r_ws_m + c.radius_m) return true;
+    if (safety::horizontal_distance_to_z_axis_m(c.axis) < r_ws_m + c.radius_m) return true;
   }
   return false;
 }
@@ -93,7 +85,7 @@ SimMetrics compute_metrics(const TimeSeries& series, const MetricsParams& params
 
   long samples = 0, idle = 0, in_ws = 0, in_ws_active = 0;
   double tracking_sq = 0.0;
-  bool moving_contact_before = false, fast_contact_before = false;
+  bool moving_contact_before = false, fast_contact_before = false, too_fast_before = false;
   m.min_distance_m = std::numeric_limits<double>::infinity();
   m.contact_qd_max_radps = kNaN;
   // Braking and standstill intervals are in time order and do not overlap (a stop ends before the
@@ -112,12 +104,18 @@ SimMetrics compute_metrics(const TimeSeries& series, const MetricsParams& params
     m.tracking_max_rad = std::max(m.tracking_max_rad, e.cwiseAbs().maxCoeff());
     m.tau_clamped_steps += s.tau_clamped;
     m.min_distance_m = std::min(m.min_distance_m, s.min_distance_m);
+    m.human_fastest_mps = std::max(m.human_fastest_mps, s.human_speed_mps);
+    m.human_too_fast_events += s.human_too_fast && !too_fast_before;
+    too_fast_before = s.human_too_fast;
     while (next_still < standstill.size() && s.t_s >= standstill[next_still].end_s) ++next_still;
     const bool at_standstill = next_still < standstill.size() && standstill[next_still].contains(s.t_s);
     const bool contact = s.min_distance_m <= 0.0;
     if (contact) m.contact_qd_max_radps = std::isnan(m.contact_qd_max_radps) ? qd_norm : std::max(m.contact_qd_max_radps, qd_norm);
     const bool moving_contact = contact && !at_standstill, fast_contact = contact && active;
-    m.contacts_while_moving += moving_contact && !moving_contact_before;
+    if (moving_contact && !moving_contact_before) {
+      if (s.human_too_fast) ++m.contacts_fast_human;
+      else ++m.contacts_while_moving;
+    }
     m.contacts_above_idle_speed += fast_contact && !fast_contact_before;
     moving_contact_before = moving_contact;
     fast_contact_before = fast_contact;
@@ -130,6 +128,28 @@ SimMetrics compute_metrics(const TimeSeries& series, const MetricsParams& params
   m.c_act_ws_pct = in_ws > 0 ? 100.0 * static_cast<double>(in_ws_active) / static_cast<double>(in_ws) : kNaN;
   m.human_in_workspace_s = static_cast<double>(in_ws) * series.dt_s;
   m.tracking_rms_rad = std::sqrt(tracking_sq / (static_cast<double>(samples) * robot::kNumJoints));
+
+  std::vector<double> late_ms;
+  late_ms.reserve(series.cycles.size());
+  for (const CycleSample& c : series.cycles) {
+    if (c.t_s >= series.t_end_s && series.finished) break;
+    late_ms.push_back(1e3 * c.late_s);
+    if (!c.stop_engaged) continue;
+    if (c.status == safety::CycleStatus::kDeadlineMissed) ++m.stops_for_deadline;
+    else if (safety::forces_stop(c.status)) ++m.stops_for_input;
+    else ++m.stops_for_person;
+  }
+  if (!late_ms.empty()) {
+    auto percentile = [&](double p) {
+      const size_t k = static_cast<size_t>(std::floor(p * static_cast<double>(late_ms.size() - 1)));
+      std::nth_element(late_ms.begin(), late_ms.begin() + static_cast<long>(k), late_ms.end());
+      return late_ms[k];
+    };
+    m.late_max_ms = percentile(1.0);
+    m.late_p99_ms = percentile(0.99);
+    m.late_p50_ms = percentile(0.5);
+  }
+  m.stops_per_min = m.t_time_s > 0.0 ? 60.0 * m.r_stops / m.t_time_s : 0.0;
 
   long cycles = 0;
   double t_stop_sq = 0.0;
@@ -159,6 +179,7 @@ const char* to_string(EventKind kind) {
     case EventKind::kFallback: return "fallback";
     case EventKind::kStaleInput: return "stale_input";
     case EventKind::kError: return "error";
+    case EventKind::kPerson: return "person";
   }
   return "unknown";
 }
@@ -198,6 +219,13 @@ std::string metrics_to_json(const RunInfo& info, const SimMetrics& m) {
   j["c_act_ws_pct"] = number(m.c_act_ws_pct);
   j["human_in_workspace_s"] = number(m.human_in_workspace_s);
   j["r_stops"] = m.r_stops;
+  j["stops_per_min"] = number(m.stops_per_min);
+  j["stops_for_person"] = m.stops_for_person;
+  j["stops_for_input"] = m.stops_for_input;
+  j["stops_for_deadline"] = m.stops_for_deadline;
+  j["late_p50_ms"] = number(m.late_p50_ms);
+  j["late_p99_ms"] = number(m.late_p99_ms);
+  j["late_max_ms"] = number(m.late_max_ms);
   j["t_stop_rms_s"] = number(m.t_stop_rms_s);
   j["r_sz_rms_m"] = numbers(m.r_sz_rms_m);
   j["tau_stop_max_Nm"] = numbers(std::vector<double>(m.tau_stop_max_Nm.data(), m.tau_stop_max_Nm.data() + robot::kNumJoints));
@@ -205,6 +233,9 @@ std::string metrics_to_json(const RunInfo& info, const SimMetrics& m) {
   j["contacts_while_moving"] = m.contacts_while_moving;
   j["contacts_above_idle_speed"] = m.contacts_above_idle_speed;
   j["contact_qd_max_radps"] = number(m.contact_qd_max_radps);
+  j["contacts_fast_human"] = m.contacts_fast_human;
+  j["human_fastest_mps"] = number(m.human_fastest_mps);
+  j["human_too_fast_events"] = m.human_too_fast_events;
   j["tracking_rms_rad"] = number(m.tracking_rms_rad);
   j["tracking_max_rad"] = number(m.tracking_max_rad);
   j["tau_clamped_steps"] = m.tau_clamped_steps;
@@ -252,6 +283,25 @@ void metrics_from_json(const std::string& text, const std::string& where, RunInf
     m.tracking_rms_rad = num(get("tracking_rms_rad"));
     m.tracking_max_rad = num(get("tracking_max_rad"));
     m.tau_clamped_steps = get("tau_clamped_steps").get<int>();
+    // Fields added after the first release: optional, so older results still read.
+    auto optional_num = [&](const char* key, double fallback) {
+      field = key;
+      return j.contains(key) ? num(j.at(key)) : fallback;
+    };
+    auto optional_int = [&](const char* key) {
+      field = key;
+      return j.contains(key) ? j.at(key).get<int>() : 0;
+    };
+    m.stops_per_min = optional_num("stops_per_min", 0.0);
+    m.stops_for_person = optional_int("stops_for_person");
+    m.stops_for_input = optional_int("stops_for_input");
+    m.stops_for_deadline = optional_int("stops_for_deadline");
+    m.late_p50_ms = optional_num("late_p50_ms", 0.0);
+    m.late_p99_ms = optional_num("late_p99_ms", 0.0);
+    m.late_max_ms = optional_num("late_max_ms", 0.0);
+    m.contacts_fast_human = optional_int("contacts_fast_human");
+    m.human_fastest_mps = optional_num("human_fastest_mps", 0.0);
+    m.human_too_fast_events = optional_int("human_too_fast_events");
     m.waypoint_times_s.clear();
     for (const auto& t : get("waypoint_times_s")) m.waypoint_times_s.push_back(num(t));
   } catch (const nlohmann::json::exception& e) {

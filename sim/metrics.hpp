@@ -29,6 +29,9 @@
 //    touch or overlap (surface distance <= 0) while the robot is not at standstill, i.e. while it
 //    tracks, restarts or brakes; a contact that lasts counts once. ISO/TS 15066 permits contact
 //    with a robot at standstill; the speed-and-separation guarantee is that this count is zero.
+//    The human is where it was last sighted (a tracked person not reported stays where last seen).
+//    A contact within 1 s of a person measured faster than v_h is outside the zones' assumption:
+//    it is counted in contacts_fast_human instead.
 //  - Contacts above the idle speed: the same count with "moving" read as |qd| >= 1e-3 rad/s (the
 //    R-IDLE threshold). It also counts a human walking into a robot that has completed its stop
 //    while the tracking controller still settles (|qd| of a few mrad/s); contact_qd_max_radps,
@@ -56,8 +59,10 @@ struct ControlSample {
   robot::Vector7d tau_Nm = robot::Vector7d::Zero();      ///< Motor torque applied over the step.
   robot::Vector7d q_ref_rad = robot::Vector7d::Zero();   ///< The supervisor's reference at t_s.
   bool tau_clamped = false;                              ///< The controller clamped a torque to its limit.
-  double min_distance_m = 0.0;                           ///< Robot (measured) to human, surface distance.
+  double min_distance_m = 0.0;                           ///< Robot (measured) to human (as sighted), surface distance.
   bool human_in_workspace = false;
+  double human_speed_mps = 0.0;                          ///< Fastest tracked person's measured speed.
+  bool human_too_fast = false;                           ///< A person was measured faster than v_h within the last second.
   Eigen::Vector2d human_p_Base_m = Eigen::Vector2d::Zero();   ///< Chest axis on the floor.
   double human_heading_rad = 0.0;
 };
@@ -69,17 +74,23 @@ struct CycleSample {
   safety::CycleStatus status = safety::CycleStatus::kOk;
   bool stop_engaged = false;
   bool restart_engaged = false;
-  double t_stop_s = 0.0;
+  double stop_start_s = 0.0;          ///< With stop_engaged: when the engaged stop begins.
+  double stop_duration_s = 0.0;       ///< With stop_engaged: the engaged stop's duration.
+  double t_stop_s = 0.0;              ///< Stop time of this cycle's zones.
+  double late_s = 0.0;                ///< How late the cycle started (real time; 0 on the simulated clock).
   std::array<double, robot::kNumCapsules> r_sz_m{};
   int target_waypoint = 1;
   std::array<safety::Capsule, robot::kNumCapsules> zones{};   ///< Zone capsules (axis, radius r_SZ), for overlays.
   safety::HumanCapsules human;        ///< The human capsules the supervisor saw.
   double human_age_s = 0.0;           ///< Their age; NaN when no human data was known.
+  double human_gap_s = 0.0;           ///< Since the newest list arrived; NaN when none was known.
   double min_distance_m = 0.0;        ///< Robot (r_v) to human surface distance the supervisor measured.
+  double zone_clearance_m = 0.0;      ///< The tightest zone–human clearance of the cycle's check (< 0: touching).
 };
 
 /// What a session reports besides its samples, in the values of hrc.event_t's kinds.
-enum class EventKind : int { kStop = 1, kRestart = 2, kFallback = 3, kStaleInput = 4, kError = 5 };
+/// kPerson: a tracked person not reported and kept, forgotten, or measured faster than v_h.
+enum class EventKind : int { kStop = 1, kRestart = 2, kFallback = 3, kStaleInput = 4, kError = 5, kPerson = 6 };
 const char* to_string(EventKind kind);
 
 /// One event: a stop or restart engaged, or a change of the cycle status (a solver fallback,
@@ -116,10 +127,10 @@ struct Interval {
   double end_s = 0.0;
   bool contains(double t_s) const { return t_s >= begin_s && t_s < end_s; }
 };
-/// Braking intervals [t0 + t_r, t0 + t_r + t_s) of the cycles that engaged a stop.
+/// Braking intervals [start, start + duration) of the stops the cycles engaged.
 std::vector<Interval> braking_intervals(const TimeSeries& series);
-/// Safety stops as the plots shade them: from a stop's start t0 + t_r until the cycle that engages
-/// the restart (or T-TIME).
+/// Safety stops as the plots shade them: from a stop's start until the cycle that engages the
+/// restart (or T-TIME).
 std::vector<Interval> stop_periods(const TimeSeries& series);
 /// Standstill intervals: the part of each stop period after its braking interval.
 std::vector<Interval> standstill_intervals(const TimeSeries& series);
@@ -131,6 +142,16 @@ struct SimMetrics {
   double c_act_ws_pct = 0.0;          ///< NaN if the human never entered the workspace.
   double human_in_workspace_s = 0.0;  ///< Time the human spent (at least partially) in the workspace.
   int r_stops = 0;
+  double stops_per_min = 0.0;         ///< r_stops per minute of T-TIME.
+  int stops_for_person = 0;           ///< Stops engaged because a zone touched a person.
+  int stops_for_input = 0;            ///< ... because the human or robot input was stale or invalid.
+  int stops_for_deadline = 0;         ///< ... because a cycle was late or slow (real time).
+  double late_p50_ms = 0.0;           ///< Cycle lateness percentiles (0 on the simulated clock).
+  double late_p99_ms = 0.0;
+  double late_max_ms = 0.0;
+  double human_fastest_mps = 0.0;     ///< Fastest tracked person speed measured (0 without tracking).
+  int human_too_fast_events = 0;      ///< Episodes of a person measured faster than v_h.
+  int contacts_fast_human = 0;        ///< Contacts while moving within 1 s of such a measurement (outside the assumption).
   double t_stop_rms_s = 0.0;
   std::array<double, robot::kNumCapsules> r_sz_rms_m{};
   robot::Vector7d tau_stop_max_Nm = robot::Vector7d::Zero();   ///< NaN without a stop.

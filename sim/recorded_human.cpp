@@ -13,7 +13,8 @@ safety::Capsule transformed(const safety::Capsule& c, const Eigen::Isometry3d& X
 
 }  // namespace
 
-RecordedHuman::RecordedHuman(const perception::SkeletonSession& session, const RecordedHumanParams& params) : params_(params) {
+RecordedHuman::RecordedHuman(const perception::SkeletonSession& session, const RecordedHumanParams& params)
+    : params_(params), tracker_(params.tracker) {
   params_.body.validate();
   if (session.skeletons.empty()) throw std::invalid_argument("the session holds no valid skeleton list");
   const std::int64_t t0_us = session.skeletons.front().log_utime_us;
@@ -26,8 +27,9 @@ RecordedHuman::RecordedHuman(const perception::SkeletonSession& session, const R
     if (!frames_.empty() && f.receipt_s < frames_.back().receipt_s)
       throw std::invalid_argument("skeleton list " + std::to_string(i) + ": log time goes back by " +
                                   std::to_string(frames_.back().receipt_s - f.receipt_s) + " s");
+    // A negative latency (captured after publication) is kept as it is: the tracker rejects it.
     const std::int64_t latency_us = list.capture_utime_us > 0 ? list.utime_us - list.capture_utime_us : 0;
-    f.capture_s = f.receipt_s - 1e-6 * static_cast<double>(std::max<std::int64_t>(latency_us, 0));
+    f.capture_s = f.receipt_s - 1e-6 * static_cast<double>(latency_us);
     const bool in_base = list.frame_id == perception::kBaseFrameId;
     if (!in_base && !params_.X_BaseCamera)
       throw std::invalid_argument("skeleton list " + std::to_string(i) + " is in frame '" + list.frame_id + "', not '" +
@@ -59,21 +61,22 @@ double RecordedHuman::end_time_s() const {
 
 void RecordedHuman::observe(double t_s, HumanObservation& out) {
   out.has_floor_pose = false;
-  if (t_s < 0.0) {
-    out.input.known = false;
-    return;
+  if (t_s >= 0.0) {
+    const long lap = params_.loop ? static_cast<long>(std::floor(t_s / period_s_)) : 0;
+    if (lap != lap_) {
+      lap_ = lap;
+      next_ = 0;
+      tracker_.reset();
+    }
+    const double t0_lap = static_cast<double>(lap) * period_s_;
+    for (; next_ < frames_.size() && frames_[next_].receipt_s <= t_s - t0_lap; ++next_) {
+      const Frame& f = frames_[next_];
+      tracker_.update(std::span(f.capsules.capsules.data(), static_cast<size_t>(f.capsules.count)), t0_lap + f.capture_s,
+                      t0_lap + f.receipt_s, f.placeable ? safety::HumanFault::kNone : safety::HumanFault::kUnplaceable);
+    }
   }
-  const long lap = params_.loop ? static_cast<long>(std::floor(t_s / period_s_)) : 0;
-  const double t_lap = t_s - static_cast<double>(lap) * period_s_;
-  if (lap != lap_) {
-    lap_ = lap;
-    cursor_ = 0;
-  }
-  while (cursor_ + 1 < frames_.size() && frames_[cursor_ + 1].receipt_s <= t_lap) ++cursor_;
-  const Frame& f = frames_[cursor_];
-  out.input.known = f.placeable;
-  out.input.age_s = t_lap - f.capture_s;
-  out.input.capsules = f.capsules;
+  tracker_.observe(t_s, out.input, &out.sighted);
+  out.tracks = tracker_.summary();
 }
 
 }  // namespace dynzone::sim

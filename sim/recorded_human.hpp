@@ -3,24 +3,24 @@
 // of an LCM log (perception/skeleton_session.hpp), turned into the paper's six capsules per person
 // (perception/human_capsules.hpp) and delivered at the times the log recorded them.
 //
-// Time. Session time 0 is the log time of the first skeleton list. At session time t the human is
-// the newest list the log had received by t; its age is t minus the list's capture time (the
-// tracker's capture_utime, earlier than the log time by the tracker's latency; the log time if the
-// list gives none), so a tracker's latency and the camera's frame interval both enlarge the human's
-// reach by v_h × age, and a gap in the recording longer than the supervisor's max_human_age_s
-// stops the robot (human unknown).
+// Time. Session time 0 is the log time of the first skeleton list. Each list reaches the person
+// tracker (perception/person_tracker.hpp: people who are not reported are kept and grown) at its log
+// time, with its capture time (the tracker's capture_utime, earlier than the log time by the
+// tracker's latency; the log time if the list gives none). So a tracker's latency and the camera's
+// frame interval enlarge the human's reach by v_h × age, and a gap in the recording longer than
+// the supervisor's max_human_gap_s stops the robot (human unknown).
 //
 // End. By default the recording loops: after its last list (plus one mean frame interval) it
 // starts again, so a task longer than the recording still meets a person; the person appears back
-// at the recording's start like someone new walking in. With loop = false the session ends with
-// the recording (end_time_s()).
+// at the recording's start like someone new walking in, and the tracker starts afresh (a new
+// scene). With loop = false the session ends with the recording (end_time_s()).
 //
 // Frames. Lists in the robot base frame (frame_id "panda_link0") are used as they are. Lists in
 // any other frame are camera measurements: they need X_BaseCamera (a calibration file), else the
 // constructor throws naming the frame.
 //
-// A person whose torso cannot be placed (no neck and no shoulder) makes the human unknown at that
-// instant (HumanInput::known = false): the supervisor stops, fail closed.
+// A person whose torso cannot be placed (no neck and no shoulder) makes that list a fault
+// (HumanFault::kUnplaceable): the supervisor stops until a placeable list arrives, fail closed.
 //
 // Thread contract: one thread calls observe(); it does not allocate (every list's capsules are
 // computed in the constructor).
@@ -40,6 +40,7 @@ struct RecordedHumanParams {
   perception::HumanBodyParams body;
   bool loop = true;                                 ///< See "End" above.
   std::optional<Eigen::Isometry3d> X_BaseCamera;    ///< For lists not in the base frame.
+  perception::PersonTrackerParams tracker;
 };
 
 class RecordedHuman final : public HumanSource {
@@ -56,7 +57,7 @@ class RecordedHuman final : public HumanSource {
   /// Loop period: duration plus one mean frame interval [s].
   [[nodiscard]] double period_s() const { return period_s_; }
   [[nodiscard]] int num_lists() const { return static_cast<int>(frames_.size()); }
-  /// Lists in which some person could not be placed (their instants make the human unknown).
+  /// Lists in which some person could not be placed (each stops the robot until the next good list).
   [[nodiscard]] int unplaceable_lists() const { return unplaceable_; }
   /// Most people in one list.
   [[nodiscard]] int max_people() const { return max_people_; }
@@ -69,12 +70,13 @@ class RecordedHuman final : public HumanSource {
     safety::HumanCapsules capsules;
   };
   std::vector<Frame> frames_;
+  perception::PersonTracker tracker_;
+  size_t next_ = 0;   // the next list to hand to the tracker in this lap
   RecordedHumanParams params_;
   double period_s_ = 0.0;
   int unplaceable_ = 0;
   int max_people_ = 0;
   long lap_ = -1;
-  size_t cursor_ = 0;
 };
 
 }  // namespace dynzone::sim

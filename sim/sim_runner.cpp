@@ -59,14 +59,16 @@ std::string format(const char* fmt, double a = 0.0, double b = 0.0, double c = 0
   return buf;
 }
 
-// Turns the cycle stream into events: a stop or restart engaged, and every change of the cycle
-// status into one that is not ok.
+// Turns the cycle stream into events: a stop or restart engaged, every change of the cycle status
+// into one that is not ok, and what the person tracker noticed (a person kept while not reported,
+// one forgotten far away, one faster than v_h).
 class EventTracker {
  public:
   explicit EventTracker(const safety::SupervisorParams& params) : params_(params) {}
 
-  void on_cycle(const safety::CycleOutput& out, const safety::HumanInput& human, std::vector<SessionEvent>& events) {
+  void on_cycle(const safety::CycleOutput& out, const HumanObservation& observed, std::vector<SessionEvent>& events) {
     using safety::CycleStatus;
+    const safety::HumanInput& human = observed.input;
     if (out.status != last_status_ && out.status != CycleStatus::kOk) {
       SessionEvent e{out.t_s, EventKind::kError, ""};
       switch (out.status) {
@@ -76,12 +78,35 @@ class EventTracker {
           break;
         case CycleStatus::kHumanStale:
           e.kind = EventKind::kStaleInput;
-          e.text = human.known ? format("human data %.3f s old, limit %.3f s: human unknown", human.age_s, params_.max_human_age_s)
-                               : "no human data: human unknown";
+          if (!human.known) e.text = "no human data: human unknown";
+          else if (!(human.gap_s <= params_.max_human_gap_s))
+            e.text = format("no skeleton list for %.3f s, limit %.3f s (--max-gap): human unknown", human.gap_s, params_.max_human_gap_s);
+          else
+            e.text = format("human data %.3f s old (%.3f s of it the tracker's latency), limit %.3f s (--max-age): human unknown; ",
+                            human.age_s, human.age_s - human.gap_s, params_.max_human_age_s) +
+                     // The tracker's latency plus 0.1 s: three frames of a 30 Hz tracker.
+                     format("--max-age %.2f would accept this tracker", std::ceil(100.0 * (human.age_s - human.gap_s + 0.1) - 1e-6) / 100.0);
+          break;
+        case CycleStatus::kHumanInvalid:
+          switch (human.fault) {
+            case safety::HumanFault::kUnplaceable:
+              e.text = "a reported person cannot be placed (no neck and no shoulder): human unknown";
+              break;
+            case safety::HumanFault::kTooManyPeople:
+              e.text = "more than " + std::to_string(perception::kMaxTrackedPeople) + " people tracked: human unknown";
+              break;
+            case safety::HumanFault::kBadTimestamp:
+              e.text = "a skeleton list is stamped as captured after it was published: human unknown";
+              break;
+            case safety::HumanFault::kNone:
+              e.text = "human_invalid: the human capsules are invalid";
+              break;
+          }
           break;
         case CycleStatus::kDeadlineMissed:
           e.text = format("deadline missed: started %.4f s late, computed %.4f s, deadline %.4f s", out.late_s, out.compute_time_s,
-                          params_.deadline_s);
+                          params_.deadline_s) +
+                   format(" + lateness allowance %.4f s", params_.late_allowance_s);
           break;
         default:
           e.text = std::string(safety::to_string(out.status)) + ": the input is invalid";
@@ -96,18 +121,42 @@ class EventTracker {
                             : "zone " + std::to_string(out.check.robot_capsule + 1) + " meets human capsule " +
                                   std::to_string(out.check.human_capsule + 1) +
                                   format(" (clearance %.3f m)", out.check.zone_clearance_m);
-      events.push_back({out.t_s, EventKind::kStop, "stop: " + why + format(", t_s %.3f s", out.t_stop_s)});
+      events.push_back({out.t_s, EventKind::kStop,
+                        "stop: " + why +
+                            (out.stop_duration_s > 0.0 ? format(", braking %.3f s from t = %.3f s", out.stop_duration_s, out.stop_start_s)
+                                                       : std::string(", held at the start"))});
     }
     if (out.restart_engaged)
       events.push_back({out.t_s, EventKind::kRestart,
                         "restart towards way point " + std::to_string(out.target_waypoint) +
-                            (std::isfinite(out.check.zone_clearance_m) ? format(": zones clear by %.3f m", out.check.zone_clearance_m)
-                                                                        : std::string(": nobody in view"))});
+                            (std::isfinite(out.check.zone_clearance_m)
+                                 ? format(": zones clear by %.3f m over the restart's look-ahead", out.check.zone_clearance_m)
+                                 : std::string(": nobody tracked"))});
+
+    const perception::TrackSummary& tracks = observed.tracks;
+    constexpr double kUnseenReport_s = 0.1;
+    if (tracks.unseen > 0 && tracks.longest_unseen_s >= kUnseenReport_s && !unseen_reported_)
+      events.push_back({out.t_s, EventKind::kPerson,
+                        format("a person has not been reported for %.3f s (last seen %.2f m from the base axis): kept where last "
+                               "seen, growing at v_h, until seen again",
+                               tracks.longest_unseen_s, tracks.nearest_unseen_m)});
+    unseen_reported_ = tracks.unseen > 0 && (unseen_reported_ || tracks.longest_unseen_s >= kUnseenReport_s);
+    if (tracks.forgotten > forgotten_)
+      events.push_back({out.t_s, EventKind::kPerson, "a person not seen for a while and far from the arm's workspace is forgotten"});
+    forgotten_ = tracks.forgotten;
+    const double v_h = params_.separation.v_human_mps;
+    if (tracks.fastest_mps > v_h && !too_fast_)
+      events.push_back({out.t_s, EventKind::kPerson,
+                        format("a person was measured at %.2f m/s, faster than v_h = %.2f m/s: outside the zones' assumption",
+                               tracks.fastest_mps, v_h)});
+    too_fast_ = tracks.fastest_mps > v_h;
   }
 
  private:
   const safety::SupervisorParams& params_;
   safety::CycleStatus last_status_ = safety::CycleStatus::kOk;
+  bool unseen_reported_ = false, too_fast_ = false;
+  long forgotten_ = 0;
 };
 
 }  // namespace
@@ -162,6 +211,7 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
 
   HumanObservation observed;
   robot::JointState measured;
+  double too_fast_until_s = -1.0;
   const auto clock_begin = std::chrono::steady_clock::now();   // session time 0 on the wall clock (realtime)
   for (long k = 0;; ++k) {
     const double t = static_cast<double>(k) * config.dt_s;
@@ -185,7 +235,10 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
       c.status = out.status;
       c.stop_engaged = out.stop_engaged;
       c.restart_engaged = out.restart_engaged;
+      c.stop_start_s = out.stop_start_s;
+      c.stop_duration_s = out.stop_duration_s;
       c.t_stop_s = out.t_stop_s;
+      c.late_s = out.late_s;
       for (int z = 0; z < robot::kNumCapsules; ++z) {
         c.r_sz_m[z] = out.zones[z].r_sz_m;
         c.zones[z] = out.zones[z].zone;
@@ -193,7 +246,9 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
       c.target_waypoint = out.target_waypoint;
       c.human = observed.input.capsules;
       c.human_age_s = observed.input.known ? observed.input.age_s : std::numeric_limits<double>::quiet_NaN();
+      c.human_gap_s = observed.input.known ? observed.input.gap_s : std::numeric_limits<double>::quiet_NaN();
       c.min_distance_m = out.check.min_distance_m;
+      c.zone_clearance_m = out.check.zone_clearance_m;
       series.cycles.push_back(c);
     }
 
@@ -202,7 +257,7 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
     if (cycle) {
       const safety::CycleOutput& out = *out_ptr;
       const size_t n_events = series.events.size();
-      events.on_cycle(out, observed.input, series.events);
+      events.on_cycle(out, observed, series.events);
       if (options.observer) {
         options.observer->on_cycle({out, measured, ref, cmd.tau_Nm, observed});
         for (size_t e = n_events; e < series.events.size(); ++e) options.observer->on_event(series.events[e]);
@@ -229,15 +284,18 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
     s.q_ref_rad = ref.q_rad;
     s.tau_clamped = cmd.clamped;
     s.min_distance_m = min_surface_distance_m(robot::robot_capsules(model, robot::forward_kinematics(model, measured.q_rad)),
-                                              observed.input.capsules);
-    s.human_in_workspace = human_in_workspace(observed.input.capsules, config.metrics.r_ws_m);
+                                              observed.sighted);
+    s.human_in_workspace = human_in_workspace(observed.sighted, config.metrics.r_ws_m);
+    s.human_speed_mps = observed.tracks.fastest_mps;
+    if (observed.tracks.fastest_mps > config.supervisor.separation.v_human_mps) too_fast_until_s = t + 1.0;
+    s.human_too_fast = t < too_fast_until_s;
     if (observed.has_floor_pose) {
       s.human_p_Base_m = observed.p_Base_m;
       s.human_heading_rad = observed.heading_rad;
     } else {
       // A tracked person: the middle of the first chest capsule on the floor; no heading.
       constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-      const safety::HumanCapsules& h = observed.input.capsules;
+      const safety::HumanCapsules& h = observed.sighted;
       s.human_p_Base_m = h.count > 0 ? Eigen::Vector2d(0.5 * (h.capsules[0].axis.a_m + h.capsules[0].axis.b_m).head<2>())
                                      : Eigen::Vector2d(kNaN, kNaN);
       s.human_heading_rad = kNaN;
@@ -279,11 +337,14 @@ void write_time_series_csv(const TimeSeries& series, const std::string& dir) {
   }
   CsvFile csv(dir + "/cycles.csv");
   std::FILE* f = csv.f;
-  std::fprintf(f, "t_s,state,status,stop_engaged,restart_engaged,t_stop_s,r_sz1_m,r_sz2_m,r_sz3_m,r_sz4_m,target_waypoint\n");
+  std::fprintf(f,
+               "t_s,state,status,stop_engaged,restart_engaged,t_stop_s,r_sz1_m,r_sz2_m,r_sz3_m,r_sz4_m,target_waypoint,"
+               "stop_start_s,stop_duration_s,zone_clearance_m,human_age_s,human_gap_s,late_s\n");
   for (const CycleSample& c : series.cycles)
-    std::fprintf(f, "%.3f,%s,%s,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%d\n", c.t_s, safety::to_string(c.state), safety::to_string(c.status),
-                 c.stop_engaged ? 1 : 0, c.restart_engaged ? 1 : 0, c.t_stop_s, c.r_sz_m[0], c.r_sz_m[1], c.r_sz_m[2], c.r_sz_m[3],
-                 c.target_waypoint);
+    std::fprintf(f, "%.3f,%s,%s,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", c.t_s, safety::to_string(c.state),
+                 safety::to_string(c.status), c.stop_engaged ? 1 : 0, c.restart_engaged ? 1 : 0, c.t_stop_s, c.r_sz_m[0], c.r_sz_m[1],
+                 c.r_sz_m[2], c.r_sz_m[3], c.target_waypoint, c.stop_engaged ? c.stop_start_s : 0.0,
+                 c.stop_engaged ? c.stop_duration_s : 0.0, c.zone_clearance_m, c.human_age_s, c.human_gap_s, c.late_s);
   if (std::ferror(f)) throw std::runtime_error("cannot write '" + dir + "/cycles.csv'");
 }
 

@@ -227,8 +227,10 @@ safety::HumanCapsules SimulatedHuman::capsules(const HumanBody& body, const Huma
 void SimulatedHumanSource::observe(double t_s, HumanObservation& out) {
   const HumanPose pose = human_.pose(t_s);
   out.input.capsules = SimulatedHuman::capsules(human_.params().body, pose);
-  out.input.age_s = 0.0;
+  out.input.age_s = out.input.gap_s = 0.0;
   out.input.known = true;
+  out.input.fault = safety::HumanFault::kNone;
+  out.sighted = out.input.capsules;
   out.has_floor_pose = true;
   out.p_Base_m = pose.p_Base_m;
   out.heading_rad = pose.heading_rad;

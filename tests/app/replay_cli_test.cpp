@@ -51,10 +51,10 @@ TEST(Replay, WritesItsOutputsAndTelemetryAgreesWithThem) {
       run_cli({"replay", kSession, "--seed", "1", "--out", dir / "out", "--no-plots", "--video", "--telemetry", "file://" + telemetry + "?mode=w"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("The robot finished the task in"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("stopped 18 times"), std::string::npos) << r.out;   // tests/golden holds the same run
+  EXPECT_NE(r.out.find("stopped 1 time for the person"), std::string::npos) << r.out;   // tests/golden holds the same run
   const nlohmann::json events = nlohmann::json::parse(read_text(dir / "out/events.json"));
   const nlohmann::json metrics = nlohmann::json::parse(read_text(dir / "out/metrics.json"));
-  EXPECT_EQ(metrics["r_stops"].get<int>(), 18);
+  EXPECT_EQ(metrics["r_stops"].get<int>(), 1);
   const int cycles = count_lines(read_text(dir / "out/cycles.csv")) - 1;
   EXPECT_EQ(cycles, static_cast<int>(std::llround(metrics["t_time_s"].get<double>() / 0.005)) + 1);
   const std::map<std::string, int> channels = count_channels(telemetry);
@@ -162,7 +162,17 @@ TEST(Replay, BadInputIsAClearError) {
       {{"replay", dir / "camera.lcmlog", "--out", dir / "o"}, 1, "camera_color_optical_frame"},
       {{"replay", kSession, "--approach", "4"}, 1, "--approach '4'"},
       {{"replay", kSession, "--solver", "magic"}, 1, "--solver 'magic'"},
-      {{"replay", kSession, "--max-age", "-1"}, 1, "max_human_age_s"},
+      {{"replay", kSession, "--max-age", "-1"}, 1, "--max-age -1"},
+      {{"replay", kSession, "--max-age", "1e9"}, 1, "--max-age 1000000000"},
+      {{"replay", kSession, "--max-gap", "nan"}, 1, "--max-gap nan"},
+      {{"replay", kSession, "--late-allowance", "soon"}, 1, "--late-allowance 'soon'"},
+      {{"replay", kSession, "--late-allowance", "0.5"}, 1, "--late-allowance 0.5"},
+      {{"replay", kSession, "--restart-dwell", "-0.1"}, 1, "--restart-dwell -0.1"},
+      {{"replay", kSession, "--forget-after", "0"}, 1, "--forget-after 0"},
+      {{"replay", kSession, "--stop-end", "middle"}, 1, "--stop-end 'middle'"},
+      {{"replay", kSession, "--directed-speed", "fast"}, 1, "--directed-speed 'fast'"},
+      {{"replay", kSession, "--static-zones", "round"}, 1, "--static-zones 'round'"},
+      {{"replay", kSession, "--torque-margin", "0.9"}, 1, "--torque-margin 0.9"},
       {{"replay", kSession, "--scenario", dir / "none.yaml"}, 1, "none.yaml"},
       {{"replay", kSession, "--calibration", dir / "none.yaml"}, 1, "none.yaml"},
       {{"replay", kSession, "--seed", "1", "--scenario", "x"}, 2, "excludes"},

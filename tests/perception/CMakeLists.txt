@@ -12,3 +12,4 @@ dynzone_add_test(perception_event_log_test SOURCES event_log_test.cpp LIBS dynzo
 target_compile_definitions(perception_event_log_test PRIVATE LCM_LOGGER="${LCM_LOGGER}" LCM_LOGPLAYER="${LCM_LOGPLAYER}")
 dynzone_add_test(perception_skeleton_session_test SOURCES skeleton_session_test.cpp LIBS dynzone_perception dynzone_lcmtypes)
 dynzone_add_test(perception_session_cli_test SOURCES session_cli_test.cpp LIBS dynzone_app dynzone_perception)
+dynzone_add_test(person_tracker_test SOURCES person_tracker_test.cpp LIBS dynzone_perception)

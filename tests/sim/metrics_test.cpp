@@ -45,6 +45,8 @@ TimeSeries handmade() {
     if (in(c.t_s, 4.05, 4.051)) c.tau_Nm << 10, 20, 30, 40, 5, 6, 7;
     if (in(c.t_s, 4.15, 4.151)) c.tau_Nm = Vector7d::Constant(500.0);   // stopped, no longer braking
     c.tau_clamped = in(c.t_s, 7.0, 7.003);
+    c.human_too_fast = in(c.t_s, 7.9, 8.05);   // a person measured at 2 m/s just before the contact at 8.0
+    c.human_speed_mps = in(c.t_s, 7.9, 7.95) ? 2.0 : 1.0;
     s.control.push_back(c);
   }
   for (int k = 0; k <= 2000; ++k) {
@@ -54,6 +56,10 @@ TimeSeries handmade() {
     for (int z = 0; z < 4; ++z) c.r_sz_m[z] = 0.1 * (z + 1);
     c.target_waypoint = c.t_s < 2.0 - 1e-9 ? 1 : 2;
     c.stop_engaged = k == 799;   // t0 = 3.995
+    c.stop_start_s = 4.0;        // the stop the previous cycle sized: 0.1 s from t0 + t_r
+    c.stop_duration_s = 0.1;
+    if (k == 799) c.t_stop_s = 0.1;
+    c.late_s = k % 50 == 0 ? 0.004 : 0.0;
     c.restart_engaged = k == 1200;   // t0 = 6.0
     c.state = k == 2000 ? safety::SupervisorState::kFinished : safety::SupervisorState::kTracking;
     s.cycles.push_back(c);
@@ -74,7 +80,16 @@ TEST(Metrics, HandMadeSeriesGivesTheKnownAnswers) {
   const Vector7d tau = (Vector7d() << 10, 20, 30, 40, 5, 6, 7).finished();
   EXPECT_EQ(m.tau_stop_max_Nm, tau);
   EXPECT_DOUBLE_EQ(m.min_distance_m, -0.02);
-  EXPECT_EQ(m.contacts_while_moving, 3);            // [2.0, 2.1), [8.0, 8.05), [8.1, 8.2); not at standstill
+  EXPECT_EQ(m.contacts_while_moving, 2);            // [2.0, 2.1), [8.1, 8.2); not at standstill
+  EXPECT_EQ(m.contacts_fast_human, 1);              // [8.0, 8.05): within a second of a person faster than v_h
+  EXPECT_EQ(m.human_too_fast_events, 1);
+  EXPECT_DOUBLE_EQ(m.human_fastest_mps, 2.0);
+  EXPECT_EQ(m.stops_for_person, 1);
+  EXPECT_EQ(m.stops_for_input + m.stops_for_deadline, 0);
+  EXPECT_NEAR(m.stops_per_min, 6.0, 1e-12);         // 1 stop in 10 s
+  EXPECT_DOUBLE_EQ(m.late_p50_ms, 0.0);             // 40 of the 2000 cycles before T-TIME started 4 ms late
+  EXPECT_DOUBLE_EQ(m.late_p99_ms, 4.0);
+  EXPECT_DOUBLE_EQ(m.late_max_ms, 4.0);
   EXPECT_EQ(m.contacts_above_idle_speed, 4);        // and the settling one
   EXPECT_NEAR(m.contact_qd_max_radps, 0.3 * std::sqrt(7.0), 1e-12);
   EXPECT_NEAR(m.tracking_rms_rad, std::sqrt(1e-8 / 7.0), 1e-15);
@@ -90,13 +105,17 @@ TEST(Metrics, StopPeriodsAndBrakingIntervals) {
   const std::vector<Interval> brake = braking_intervals(s), stops = stop_periods(s), still = standstill_intervals(s);
   ASSERT_EQ(brake.size(), 1u);
   EXPECT_NEAR(brake[0].begin_s, 4.0, 1e-12);
-  EXPECT_NEAR(brake[0].end_s, 4.1, 1e-12);   // the engaging cycle's stop time, 0.1 s
+  EXPECT_NEAR(brake[0].end_s, 4.1, 1e-12);   // the engaged stop's duration, 0.1 s
   ASSERT_EQ(stops.size(), 1u);
   EXPECT_NEAR(stops[0].begin_s, 4.0, 1e-12);
   EXPECT_NEAR(stops[0].end_s, 6.0, 1e-12);
   ASSERT_EQ(still.size(), 1u);
   EXPECT_NEAR(still[0].begin_s, 4.1, 1e-12);
   EXPECT_NEAR(still[0].end_s, 6.0, 1e-12);
+  // The engaging cycle's own zones may be sized for another stop time: it does not matter.
+  TimeSeries other = s;
+  other.cycles[799].t_stop_s = 0.4;
+  EXPECT_NEAR(braking_intervals(other)[0].end_s, 4.1, 1e-12);
 }
 
 TEST(Metrics, UndefinedValuesAreNaN) {
@@ -108,7 +127,7 @@ TEST(Metrics, UndefinedValuesAreNaN) {
   EXPECT_TRUE(std::isnan(m.c_act_ws_pct));
   EXPECT_TRUE(m.tau_stop_max_Nm.array().isNaN().all());
   EXPECT_EQ(m.r_stops, 0);
-  EXPECT_EQ(m.contacts_while_moving, 4) << "without a stop there is no standstill";
+  EXPECT_EQ(m.contacts_while_moving + m.contacts_fast_human, 4) << "without a stop there is no standstill";
   EXPECT_FALSE(m.finished);
   EXPECT_EQ(m.waypoint_times_s.size(), 1u) << "an unfinished run has no final arrival";
   EXPECT_THROW(compute_metrics(TimeSeries{}, MetricsParams{}), std::invalid_argument);

@@ -1,11 +1,12 @@
 // A recorded session as the human source (sim/recorded_human.hpp): delivery times, age from the
 // capture time, looping, frames, unplaceable people; and, through the session runner, the
-// freshness watchdog: a gap in the recording longer than max_human_age_s stops the robot with a
+// freshness watchdog: a gap in the recording longer than max_human_gap_s stops the robot with a
 // stale-input event, and the robot restarts once skeletons flow again.
 #include "sim/recorded_human.hpp"
 
 #include "sim/sim_runner.hpp"
 #include "tests/support/panda.hpp"
+#include "tests/support/skeletons.hpp"
 #include "tests/support/table1.hpp"
 
 #include <gtest/gtest.h>
@@ -20,43 +21,12 @@ using perception::SessionSkeletons;
 using perception::Skeleton;
 using perception::SkeletonSession;
 
-/// A standing person with every keypoint, chest at (x, y), in whatever frame the caller says.
-Skeleton standing(double x_m, double y_m) {
-  Skeleton s;
-  s.body_id = 0;
-  auto set = [&](Coco18 k, double dx, double dy, double z) {
-    s.p_m[perception::index(k)] = Eigen::Vector3d(x_m + dx, y_m + dy, z);
-    s.confidence[perception::index(k)] = 0.9;
-  };
-  set(Coco18::kNose, 0.1, 0.0, 1.65);
-  set(Coco18::kNeck, 0.0, 0.0, 1.50);
-  set(Coco18::kRightShoulder, 0.0, -0.2, 1.45);
-  set(Coco18::kRightElbow, 0.0, -0.25, 1.15);
-  set(Coco18::kRightWrist, 0.2, -0.25, 1.0);
-  set(Coco18::kLeftShoulder, 0.0, 0.2, 1.45);
-  set(Coco18::kLeftElbow, 0.0, 0.25, 1.15);
-  set(Coco18::kLeftWrist, 0.2, 0.25, 1.0);
-  set(Coco18::kRightHip, 0.0, -0.1, 0.95);
-  set(Coco18::kLeftHip, 0.0, 0.1, 0.95);
-  set(Coco18::kRightEar, 0.0, -0.08, 1.62);
-  set(Coco18::kLeftEar, 0.0, 0.08, 1.62);
-  return s;
-}
+Skeleton standing(double x_m, double y_m) { return test::standing_person(x_m, y_m); }
 
-/// Lists at 30 Hz from log time 1e15 µs, the person at x(t); `latency_us` between capture and log.
+/// Lists at 30 Hz, the person at x(t); `latency_us` between capture and log.
 SkeletonSession session(int n, double (*x_of_t)(double), std::int64_t latency_us, const std::string& frame = "panda_link0") {
-  SkeletonSession s;
-  const std::int64_t t0 = 1'000'000'000'000'000;
-  for (int i = 0; i < n; ++i) {
-    SessionSkeletons e;
-    e.log_utime_us = t0 + i * 33'333;
-    e.list.utime_us = e.log_utime_us;
-    e.list.capture_utime_us = e.log_utime_us - latency_us;
-    e.list.frame_id = frame;
-    e.list.bodies.push_back(standing(x_of_t(i / 30.0), 0.0));
-    s.skeletons.push_back(e);
-  }
-  return s;
+  return test::tracker_session(
+      n, 30.0, latency_us, [&](int, double t) { return std::vector<Skeleton>{standing(x_of_t(t), 0.0)}; }, frame);
 }
 
 double at_two_m(double) { return 2.0; }
@@ -65,24 +35,24 @@ double walking(double t) { return 3.0 - t; }
 TEST(RecordedHuman, DeliversTheNewestListWithItsAge) {
   RecordedHuman h(session(30, walking, 60'000), RecordedHumanParams{});
   EXPECT_EQ(h.num_lists(), 30);
-  EXPECT_NEAR(h.duration_s(), 29 * 0.033333, 1e-9);
+  EXPECT_NEAR(h.duration_s(), 29 / 30.0, 1e-6);
   HumanObservation o;
   h.observe(0.050, o);   // list 1 (log time 33.3 ms) is the newest
   ASSERT_TRUE(o.input.known);
   ASSERT_EQ(o.input.capsules.count, 6);
-  EXPECT_NEAR(o.input.age_s, 0.050 - (0.033333 - 0.060), 1e-9);
+  EXPECT_NEAR(o.input.age_s, 0.050 - (1 / 30.0 - 0.060), 1e-6);
   const double chest_x = 0.5 * (o.input.capsules.capsules[0].axis.a_m.x() + o.input.capsules.capsules[0].axis.b_m.x());
   EXPECT_NEAR(chest_x, walking(1 / 30.0), 1e-9);
   h.observe(0.0666, o);  // list 2 arrives at 66.666 ms: still list 1
-  EXPECT_NEAR(o.input.age_s, 0.0666 - (0.033333 - 0.060), 1e-9);
+  EXPECT_NEAR(o.input.age_s, 0.0666 - (1 / 30.0 - 0.060), 1e-6);
   h.observe(0.0667, o);
-  EXPECT_NEAR(o.input.age_s, 0.0667 - (0.066666 - 0.060), 1e-9);
+  EXPECT_NEAR(o.input.age_s, 0.0667 - (2 / 30.0 - 0.060), 1e-6);
 }
 
 TEST(RecordedHuman, LoopsWithItsPeriodOrEndsOnce) {
   const SkeletonSession s = session(10, walking, 0);
   RecordedHuman looped(s, RecordedHumanParams{});
-  EXPECT_NEAR(looped.period_s(), 10 * 0.033333, 1e-9);
+  EXPECT_NEAR(looped.period_s(), 10 / 30.0, 1e-6);
   EXPECT_TRUE(std::isinf(looped.end_time_s()));
   HumanObservation a, b;
   looped.observe(0.1, a);
@@ -94,7 +64,7 @@ TEST(RecordedHuman, LoopsWithItsPeriodOrEndsOnce) {
   RecordedHuman single(s, once);
   EXPECT_NEAR(single.end_time_s(), single.period_s(), 1e-12);
   single.observe(1.0, b);   // past the end: the last list, ageing
-  EXPECT_NEAR(b.input.age_s, 1.0 - 9 * 0.033333, 1e-9);
+  EXPECT_NEAR(b.input.age_s, 1.0 - 9 / 30.0, 1e-6);
 }
 
 TEST(RecordedHuman, CameraFrameNeedsACalibrationAndIsTransformed) {
@@ -122,7 +92,7 @@ TEST(RecordedHuman, CameraFrameNeedsACalibrationAndIsTransformed) {
   }
 }
 
-TEST(RecordedHuman, AnUnplaceablePersonMeansHumanUnknown) {
+TEST(RecordedHuman, AnUnplaceablePersonIsAFault) {
   SkeletonSession s = session(3, at_two_m, 0);
   Skeleton& torn = s.skeletons[1].list.bodies[0];
   for (Coco18 k : {Coco18::kNeck, Coco18::kRightShoulder, Coco18::kLeftShoulder}) torn.confidence[perception::index(k)] = 0.0;
@@ -130,11 +100,12 @@ TEST(RecordedHuman, AnUnplaceablePersonMeansHumanUnknown) {
   EXPECT_EQ(h.unplaceable_lists(), 1);
   HumanObservation o;
   h.observe(0.0, o);
-  EXPECT_TRUE(o.input.known);
+  EXPECT_EQ(o.input.fault, safety::HumanFault::kNone);
   h.observe(0.04, o);
-  EXPECT_FALSE(o.input.known);
+  EXPECT_EQ(o.input.fault, safety::HumanFault::kUnplaceable);
+  EXPECT_EQ(o.input.capsules.count, 6);   // the person seen before is kept
   h.observe(0.07, o);
-  EXPECT_TRUE(o.input.known);
+  EXPECT_EQ(o.input.fault, safety::HumanFault::kNone);
 }
 
 TEST(RecordedHuman, RejectsAnEmptySessionAndTimeGoingBack) {
@@ -165,8 +136,10 @@ TEST(RecordedHuman, AGapInTheRecordingStopsTheRobot) {
   const auto stale = std::find_if(r.series.events.begin(), r.series.events.end(),
                                   [](const SessionEvent& e) { return e.kind == EventKind::kStaleInput; });
   ASSERT_NE(stale, r.series.events.end());
-  EXPECT_GT(stale->t_s, 2.0 + 0.1 - 0.034);
-  EXPECT_LE(stale->t_s, 2.0 + 0.1 + 0.005);
+  const double max_gap_s = config.supervisor.max_human_gap_s;
+  EXPECT_GT(stale->t_s, 2.0 + max_gap_s - 0.034);
+  EXPECT_LE(stale->t_s, 2.0 + max_gap_s + 0.005);
+  EXPECT_NE(stale->text.find("--max-gap"), std::string::npos) << stale->text;
   const auto stop = std::find_if(stale, r.series.events.end(), [](const SessionEvent& e) { return e.kind == EventKind::kStop; });
   ASSERT_NE(stop, r.series.events.end());
   EXPECT_EQ(stop->t_s, stale->t_s);
