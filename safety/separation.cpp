@@ -30,7 +30,7 @@ Kinematics capsule_motion(const robot::Model& model, const robot::JointState& s,
   for (int k = 0; k < kNumCapsules; ++k) {
     const robot::CapsuleSpec& c = model.capsules[k];
     Eigen::Vector3d a = c.a_Link_m, b = c.b_Link_m;
-    if (mode == DirectedSpeed::kEndCaps) {
+    if (mode != DirectedSpeed::kConservative) {   // end caps (directed or undirected)
       const Eigen::Vector3d ab = b - a;
       const double length = ab.norm();
       // A zero-length capsule is a sphere: its bound is the centre's speed plus the rotation.

@@ -1,5 +1,7 @@
 #include "safety/supervisor.hpp"
 
+#include "safety/task_generator.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -108,7 +110,12 @@ void SupervisorParams::validate() const {
 }
 
 Supervisor::Supervisor(const robot::Model& model, const robot::WaypointTrajectory& task, const SupervisorParams& params)
-    : model_(model), task_(task), params_(params), planner_(model, params.stop_time) {
+    : model_(model), task_(task), params_(params), planner_(model, params.stop_time),
+      initial_end_planner_(model, [&] {
+        StopTimeParams p = params.stop_time;
+        p.stop_end = robot::StopEnd::kInitial;
+        return p;
+      }()) {
   params_.validate();
   if (params_.approach == Approach::kOptimized && params_.solver == StopSolver::kIpopt)
     ipopt_ = std::make_unique<IpoptStopTimeSolver>(model, params_.stop_time, params_.ipopt);
@@ -169,16 +176,49 @@ StopTimeResult Supervisor::plan_stop(const robot::JointState& start) {
   return r;
 }
 
+bool Supervisor::admissible(const robot::Quintic& q) const {
+  constexpr int kChecks = 8;
+  const robot::JointLimits& L = model_.limits;
+  const double tol = params_.q_limit_tolerance_rad;
+  for (int k = 0; k <= kChecks; ++k) {
+    const robot::Vector7d p = q.at(q.duration_s() * k / kChecks).q_rad;
+    if ((p.array() < L.q_min_rad.array() - tol).any() || (p.array() > L.q_max_rad.array() + tol).any()) return false;
+    if (!self_collision_free(model_, p)) return false;
+  }
+  return true;
+}
+
+robot::Quintic Supervisor::admissible_stop(const robot::JointState& start, StopTimeResult& r) {
+  const robot::JointState s = finite(start) ? start : robot::JointState{};
+  robot::Quintic stop = robot::stop_trajectory(s, r.t_stop_s, params_.stop_time.stop_end);
+  // Only a stop that can do better is worth changing: from a start that itself collides nothing can.
+  if (params_.stop_time.stop_end == robot::StopEnd::kInitial || !finite(start) || admissible(stop) ||
+      !self_collision_free(model_, start.q_rad))
+    return stop;
+  StopTimeResult alt;
+  switch (params_.approach) {
+    case Approach::kOptimized: alt = initial_end_planner_.solve_exact(start, params_.stop_time.t_stop_wc_s); break;
+    case Approach::kTentative: alt = initial_end_planner_.solve_tentative(start); break;
+    case Approach::kStaticIso: alt = r; break;
+  }
+  robot::Quintic other = robot::stop_trajectory(s, alt.t_stop_s, robot::StopEnd::kInitial);
+  if (!admissible(other)) return stop;
+  alt.torque_evaluations += r.torque_evaluations;
+  r = alt;
+  out_.stop_end_changed = true;
+  return other;
+}
+
 void Supervisor::size_zones(double t0_s, const Ref& reference, const HumanInput& human) {
   const TrajectoryView ref = view(reference);
   const double horizon_s = this->horizon_s();
   const robot::JointState start = ref.at(t0_s + horizon_s);
-  const StopTimeResult stop = plan_stop(start);
+  StopTimeResult stop = plan_stop(start);
+  candidate_stop_ = admissible_stop(start, stop);
   out_.t_stop_s = stop.t_stop_s;
   out_.solver_status = stop.status;
   if (stop.status == StopTimeStatus::kInvalidInput && out_.status == CycleStatus::kOk) out_.status = CycleStatus::kSolverError;
   if (stop.status == StopTimeStatus::kInfeasibleFallback && out_.status == CycleStatus::kOk) out_.status = CycleStatus::kSolverFallback;
-  candidate_stop_ = robot::stop_trajectory(finite(start) ? start : robot::JointState{}, stop.t_stop_s, params_.stop_time.stop_end);
   candidate_ = Candidate{true, reference, t0_s + horizon_s};
 
   // The human may have moved since its data was taken: its reach grows by v_h * age.
@@ -212,8 +252,8 @@ void Supervisor::engage_stop(double t0_s) {
     stop_ = previous_candidate_stop_;
   } else {
     const robot::JointState start = view(current_).at(t_begin);
-    const StopTimeResult r = planner_.solve_exact(start, params_.stop_time.t_stop_wc_s);
-    stop_ = robot::stop_trajectory(finite(start) ? start : robot::JointState{}, r.t_stop_s, params_.stop_time.stop_end);
+    StopTimeResult r = planner_.solve_exact(start, params_.stop_time.t_stop_wc_s);
+    stop_ = admissible_stop(start, r);
   }
   previous_ = current_;
   current_ = Ref{RefKind::kStop, t_begin};
@@ -263,9 +303,11 @@ bool Supervisor::lookahead_clear(double t0_s, const HumanInput& human, ZoneCheck
       check = check_zones(zones, human.capsules);
     } else {
       const robot::JointState start = ref.at(t + sep.t_reaction_s);
-      const StopTimeResult stop = params_.approach == Approach::kTentative ? planner_.solve_tentative(start)
-                                                                             : planner_.solve_exact(start, params_.stop_time.t_stop_wc_s);
-      lookahead_stop_ = robot::stop_trajectory(finite(start) ? start : robot::JointState{}, stop.t_stop_s, params_.stop_time.stop_end);
+      StopTimeResult stop = params_.approach == Approach::kTentative ? planner_.solve_tentative(start)
+                                                                       : planner_.solve_exact(start, params_.stop_time.t_stop_wc_s);
+      const bool changed = out_.stop_end_changed;   // a prediction's choice is not this cycle's
+      lookahead_stop_ = admissible_stop(start, stop);
+      out_.stop_end_changed = changed;
       const Zones zones =
           compute_zones(model_, sep, ref, t, lookahead_stop_, stop.t_stop_s, params_.stop_time.num_samples, human.capsules);
       check = check_zones(zones, human.capsules);
@@ -287,6 +329,7 @@ const CycleOutput& Supervisor::step(double t0_s, const robot::JointState& measur
   out_.stop_engaged = out_.restart_engaged = false;
   out_.stop_start_s = out_.stop_duration_s = 0.0;
   out_.t_stop_s = 0.0;
+  out_.stop_end_changed = out_.restart_self_collision = false;
   out_.solver_status = StopTimeStatus::kOptimal;
   out_.solver_iterations = 0;
   const double t_wp = task_.t_wp_s();
@@ -344,6 +387,11 @@ const CycleOutput& Supervisor::step(double t0_s, const robot::JointState& measur
       for (double slowdown : kRestartSlowdowns) {
         restart_ = robot::restart_trajectory(model_, q_here, task_.waypoints()[target], slowdown * fastest.duration_s());
         if ((clear = lookahead_clear(t0_s, human, tightest))) break;
+      }
+      // A restart that would make the arm collide with itself is refused (the arm stays stopped).
+      if (clear && !admissible(restart_)) {
+        clear = false;
+        out_.restart_self_collision = true;
       }
       // This cycle's own zones for the restart chosen (the configured solver), with the margin.
       size_zones(t0_s, Ref{RefKind::kRestart, t0_s}, human);

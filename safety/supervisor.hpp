@@ -153,6 +153,10 @@ struct CycleOutput {
   Zones zones{};
   ZoneCheck check;
   int target_waypoint = 1;              ///< The way point the robot is heading for.
+  /// The stop of this cycle's zones ends where the paper's rule puts it (q_s,f = q_s,i) because the
+  /// configured free end would leave a joint limit or make the arm collide with itself.
+  bool stop_end_changed = false;
+  bool restart_self_collision = false;  ///< Stopped: the restart was refused, it would collide with itself.
 };
 
 class Supervisor {
@@ -187,6 +191,12 @@ class Supervisor {
     double t_start_s = 0.0;
   };
   StopTimeResult plan_stop(const robot::JointState& start);
+  /// The stop of r.t_stop_s from `start` by the configured end rule, or, where that one would leave
+  /// the joint limits or collide with itself, the stop to q_s,i replanned for its own feasible
+  /// time (r updated) if that one does not.
+  robot::Quintic admissible_stop(const robot::JointState& start, StopTimeResult& r);
+  /// Within the joint limits and free of self-collision at num_path_checks samples (the start too).
+  bool admissible(const robot::Quintic& q) const;
   void size_zones(double t0_s, const Ref& reference, const HumanInput& human);
   /// Is the restart (restart_ from t0) clear over its look-ahead by restart_margin_m? `tightest`
   /// receives the check of the sample with the least clearance.
@@ -199,6 +209,7 @@ class Supervisor {
   const robot::WaypointTrajectory& task_;
   SupervisorParams params_;
   StopTimePlanner planner_;
+  StopTimePlanner initial_end_planner_;   // the stops to q_s,i, where the free end is not admissible
   std::unique_ptr<IpoptStopTimeSolver> ipopt_;
   std::array<StaticZoneTerms, robot::kNumCapsules> static_zones_{};
 

@@ -29,13 +29,18 @@ void count(TaskRejections& r, Verdict v) {
   }
 }
 
-Verdict collision_verdict(const robot::Model& model, const Vector7d& q, const TaskGeneratorParams& p) {
-  const robot::RobotCapsules caps = robot::robot_capsules(model, robot::forward_kinematics(model, q));
+bool pairs_apart(const robot::RobotCapsules& caps, double min_gap_m) {
   for (const auto& pair : kSelfCollisionPairs) {
     const Capsule a{caps[pair[0]].a_Base_m, caps[pair[0]].b_Base_m, caps[pair[0]].radius_m};
     const Capsule b{caps[pair[1]].a_Base_m, caps[pair[1]].b_Base_m, caps[pair[1]].radius_m};
-    if (capsule_distance_m(a, b) < p.min_capsule_gap_m) return Verdict::kSelfCollision;
+    if (!(capsule_distance_m(a, b) >= min_gap_m)) return false;
   }
+  return true;
+}
+
+Verdict collision_verdict(const robot::Model& model, const Vector7d& q, const TaskGeneratorParams& p) {
+  const robot::RobotCapsules caps = robot::robot_capsules(model, robot::forward_kinematics(model, q));
+  if (!pairs_apart(caps, p.min_capsule_gap_m)) return Verdict::kSelfCollision;
   // The base capsule stands on the floor by construction; every other capsule stays above it.
   for (int k = 1; k < robot::kNumCapsules; ++k) {
     const double lowest = std::min(caps[k].a_Base_m.z(), caps[k].b_Base_m.z()) - caps[k].radius_m;
@@ -91,6 +96,10 @@ std::string TaskRejections::summary() const {
   return std::to_string(total()) + " rejected (position " + std::to_string(position) + ", acceleration " +
          std::to_string(acceleration) + ", jerk " + std::to_string(jerk) + ", torque " + std::to_string(torque) +
          ", self-collision " + std::to_string(self_collision) + ", floor " + std::to_string(floor) + ")";
+}
+
+bool self_collision_free(const robot::Model& model, const robot::Vector7d& q_rad, double min_gap_m) {
+  return pairs_apart(robot::robot_capsules(model, robot::forward_kinematics(model, q_rad)), min_gap_m);
 }
 
 std::string collision_reason(const robot::Model& model, const Vector7d& q_rad, const TaskGeneratorParams& params) {

@@ -53,6 +53,10 @@ GeneratedTask generate_random_task(const robot::Model& model, std::uint64_t seed
 /// The non-adjacent capsule pairs that the self-collision check tests.
 inline constexpr int kSelfCollisionPairs[][2] = {{0, 2}, {0, 3}, {1, 3}};
 
+/// True when no two non-adjacent capsules come closer than min_gap_m. No allocation (the
+/// supervisor checks its stop and restart trajectories with it every cycle).
+bool self_collision_free(const robot::Model& model, const robot::Vector7d& q_rad, double min_gap_m = 0.0);
+
 /// Whether a configuration is free of self-collision and floor contact: an empty string when it
 /// is, otherwise "self_collision" or "floor".
 std::string collision_reason(const robot::Model& model, const robot::Vector7d& q_rad, const TaskGeneratorParams& params);

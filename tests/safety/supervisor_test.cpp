@@ -7,7 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include "safety/stop_time.hpp"
+
 #include <atomic>
+#include <cmath>
 #include <functional>
 #include <cstdlib>
 #include <new>
@@ -138,6 +141,10 @@ TEST(Supervisor, FailsClosed) {
       {"joint beyond its limit", CycleStatus::kRobotInvalid, [](JointState& s, HumanInput&) { s.q_rad[3] = 0.5; }},
       {"infinite joint velocity", CycleStatus::kRobotInvalid, [](JointState& s, HumanInput&) { s.qd_radps[0] = INFINITY; }},
       {"stale human", CycleStatus::kHumanStale, [](JointState&, HumanInput& h) { h.age_s = 0.5; }},
+      {"quiet tracker", CycleStatus::kHumanStale, [](JointState&, HumanInput& h) { h.gap_s = h.age_s = 0.21; }},
+      {"unplaceable person", CycleStatus::kHumanInvalid, [](JointState&, HumanInput& h) { h.fault = HumanFault::kUnplaceable; }},
+      {"captured after publication", CycleStatus::kHumanInvalid, [](JointState&, HumanInput& h) { h.fault = HumanFault::kBadTimestamp; }},
+      {"negative gap", CycleStatus::kHumanInvalid, [](JointState&, HumanInput& h) { h.gap_s = -0.01; }},
       {"no human data yet", CycleStatus::kHumanStale, [](JointState&, HumanInput& h) { h.known = false; }},
       {"NaN human capsule", CycleStatus::kHumanInvalid, [](JointState&, HumanInput& h) { h.capsules.capsules[0].axis.a_m.x() = std::nan(""); }},
       {"negative human radius", CycleStatus::kHumanInvalid, [](JointState&, HumanInput& h) { h.capsules.capsules[0].radius_m = -0.1; }},
@@ -217,6 +224,130 @@ TEST(Supervisor, ExactPathDoesNotAllocate) {
   }
 }
 
+TEST(Supervisor, ACycleLateWithinTheAllowanceEngagesTheStopItsZonesCovered) {
+  // A deadline and allowance far above any cycle's own computation (the sanitizer build is slow),
+  // so only the lateness decides.
+  SupervisorParams p;
+  p.enforce_deadline = true;
+  p.deadline_s = 0.5;
+  p.late_allowance_s = 0.3;
+  Supervisor sup(panda(), table1(), p);
+  ASSERT_FALSE(sup.step(0.995, table1().at(0.995), person_at(5.0, 0.0)).stop_engaged);
+  const CycleOutput& late = sup.step(1.0, table1().at(1.0), person_at(5.0, 0.0), 0.6);
+  EXPECT_EQ(late.status, CycleStatus::kOk);
+  EXPECT_FALSE(late.stop_engaged);
+  // A person appears: the stop starts t_r + allowance after the cycle, where the previous zones
+  // were sized for it.
+  const CycleOutput& stop = sup.step(1.005, table1().at(1.005), person_at(0.3, 0.3), 0.6);
+  ASSERT_TRUE(stop.stop_engaged);
+  EXPECT_NEAR(stop.stop_start_s, 1.005 + 0.005 + 0.3, 1e-12);
+  EXPECT_NEAR((sup.reference(stop.stop_start_s).q_rad - table1().at(stop.stop_start_s).q_rad).norm(), 0.0, 1e-12);
+  // Later than the allowance: a missed deadline.
+  Supervisor other(panda(), table1(), p);
+  other.step(0.995, table1().at(0.995), person_at(5.0, 0.0));
+  const CycleOutput& missed = other.step(1.0, table1().at(1.0), person_at(5.0, 0.0), 0.85);
+  EXPECT_EQ(missed.status, CycleStatus::kDeadlineMissed);
+  EXPECT_TRUE(missed.stop_engaged);
+}
+
+TEST(Supervisor, TheAllowanceEnlargesTheZonesByItsMotion) {
+  SupervisorParams p;
+  Supervisor without(panda(), table1(), p);
+  p.late_allowance_s = 0.01;
+  Supervisor with(panda(), table1(), p);
+  const CycleOutput& a = without.step(1.0, table1().at(1.0), person_at(3.0, 0.0));
+  const Zones za = a.zones;
+  const CycleOutput& b = with.step(1.0, table1().at(1.0), person_at(3.0, 0.0));
+  for (int k = 0; k < robot::kNumCapsules; ++k) {
+    EXPECT_GT(b.zones[k].r_sz_m, za[k].r_sz_m + 1.6 * 0.01 - 1e-3) << k;   // at least the human's reach over 10 ms
+    EXPECT_NEAR(b.zones[k].S_h_m, 1.6 * (0.02 + b.t_stop_s), 1e-12);
+  }
+}
+
+TEST(Supervisor, RestartsOnlyAfterStandstillAndTheDwell) {
+  SupervisorParams p;
+  p.restart_dwell_s = 0.3;
+  Supervisor sup(panda(), table1(), p);
+  const RunSummary r = run(sup, 12.0, [](double t) { return t >= 0.5 && t < 2.0 ? person_at(0.3, 0.3) : person_at(5.0, 0.0); });
+  ASSERT_GE(r.restarts, 1);
+  // The first restart: never within the dwell after the person left.
+  Supervisor again(panda(), table1(), p);
+  double restart_s = -1.0;
+  for (int c = 0; c < 800 && restart_s < 0; ++c) {
+    const double t0 = c * 0.005;
+    if (again.step(t0, again.reference(t0), t0 >= 0.5 && t0 < 2.0 ? person_at(0.3, 0.3) : person_at(5.0, 0.0)).restart_engaged) restart_s = t0;
+  }
+  EXPECT_GE(restart_s, 2.0 + 0.3 - 1e-9);
+  EXPECT_LE(restart_s, 2.0 + 0.3 + 0.005 + 1e-9);
+  // A robot still moving after its stop trajectory ended is not stopped: no restart.
+  Supervisor moving(panda(), table1(), p);
+  bool restarted = false;
+  for (int c = 0; c < 800; ++c) {
+    const double t0 = c * 0.005;
+    JointState measured = moving.reference(t0);
+    if (moving.state() != SupervisorState::kTracking) measured.qd_radps[0] = 0.05;
+    restarted |= moving.step(t0, measured, t0 >= 0.5 && t0 < 2.0 ? person_at(0.3, 0.3) : person_at(5.0, 0.0)).restart_engaged;
+  }
+  EXPECT_FALSE(restarted);
+  EXPECT_EQ(moving.state(), SupervisorState::kStopping);
+}
+
+TEST(Supervisor, ARestartNeverOutrunsTheNominalSchedule) {
+  // Intruders in many windows: every way point is reached no earlier than nominally, so T-TIME is
+  // never below the nominal duration.
+  for (double from = 0.2; from < 3.6; from += 0.35) {
+    Supervisor sup(panda(), table1(), SupervisorParams{});
+    const RunSummary r = run(sup, 12.0, [&](double t) { return t >= from && t < from + 0.2 ? person_at(0.3, 0.3) : person_at(5.0, 0.0); });
+    ASSERT_GT(r.t_end_s, 0.0) << from;
+    EXPECT_GE(r.t_end_s, 4.0 - 1e-9) << "intruder from " << from;
+  }
+}
+
+TEST(Supervisor, UniformStaticZonesAreOneRadiusCoveringEveryCapsule) {
+  SupervisorParams per, uniform;
+  per.approach = uniform.approach = Approach::kStaticIso;
+  uniform.static_zones = StaticZoneShape::kUniform;
+  Supervisor a(panda(), table1(), per), b(panda(), table1(), uniform);
+  const Zones za = a.step(1.0, table1().at(1.0), person_at(3.0, 0.0)).zones;
+  const Zones zb = b.step(1.0, table1().at(1.0), person_at(3.0, 0.0)).zones;
+  double largest = 0.0;
+  for (int k = 0; k < robot::kNumCapsules; ++k) largest = std::max(largest, za[k].r_sz_m);
+  // One worst-case speed and one radius for all: the same radius, at least every per-capsule one.
+  for (int k = 0; k < robot::kNumCapsules; ++k) {
+    EXPECT_NEAR(zb[k].r_sz_m, zb[0].r_sz_m, 1e-12) << k;
+    EXPECT_GE(zb[k].r_sz_m, largest - 1e-12) << k;
+  }
+}
+
+TEST(Supervisor, TheUndirectedSpeedBoundsTheDirectedOne) {
+  SupervisorParams directed, undirected;
+  directed.approach = undirected.approach = Approach::kTentative;
+  undirected.separation.directed_speed = DirectedSpeed::kUndirected;
+  EXPECT_EQ(default_directed_speed(Approach::kTentative), DirectedSpeed::kUndirected);
+  EXPECT_EQ(default_directed_speed(Approach::kOptimized), DirectedSpeed::kEndCaps);
+  for (double t = 0.5; t < 4.0; t += 0.5) {
+    Supervisor a(panda(), table1(), directed), b(panda(), table1(), undirected);
+    const Zones za = a.step(t, table1().at(t), person_at(1.2, 0.4)).zones;
+    const Zones zb = b.step(t, table1().at(t), person_at(1.2, 0.4)).zones;
+    for (int k = 1; k < robot::kNumCapsules; ++k) EXPECT_GE(zb[k].S_s_m, za[k].S_s_m - 1e-12) << t << " " << k;
+  }
+}
+
+TEST(Supervisor, StopsArePlannedWithRoomForTheController) {
+  // The stop of the zones, checked at every one of its samples with the full torque limits, uses
+  // at most (1 - margin) of them (the planner's own certificate, at another margin).
+  SupervisorParams p;
+  Supervisor sup(panda(), table1(), p);
+  StopTimeParams full = p.stop_time;
+  full.torque_margin = 0.0;
+  StopTimePlanner checker(panda(), full);
+  for (double t = 0.3; t < 4.0; t += 0.3) {
+    const CycleOutput& out = sup.step(t, table1().at(t), person_at(5.0, 0.0));
+    if (out.solver_status != StopTimeStatus::kOptimal) continue;
+    EXPECT_LE(checker.max_torque_ratio(table1().at(t + 0.01), out.t_stop_s, 200), 1.0 - p.stop_time.torque_margin + 0.01) << t;
+  }
+}
+
 TEST(Supervisor, RejectsBadParameters) {
   const auto expect_invalid = [](SupervisorParams p, const std::string& field) {
     try {
@@ -247,6 +378,18 @@ TEST(Supervisor, RejectsBadParameters) {
   p = {};
   p.approach = static_cast<Approach>(4);
   expect_invalid(p, "approach");
+  p = {};
+  p.max_human_gap_s = std::nan("");
+  expect_invalid(p, "max_human_gap_s");
+  p = {};
+  p.late_allowance_s = -0.001;
+  expect_invalid(p, "late_allowance_s");
+  p = {};
+  p.restart_lookahead_samples = 0;
+  expect_invalid(p, "restart_lookahead_samples");
+  p = {};
+  p.stop_time.torque_margin = 0.7;
+  expect_invalid(p, "torque_margin");
 }
 
 }  // namespace
