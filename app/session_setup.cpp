@@ -48,6 +48,9 @@ void RuleOptions::add_to(CLI::App& cmd) {
       ->capture_default_str();
   cmd.add_option("--torque-margin", torque_margin, "stops are planned against (1 - margin) tau_max, leaving the controller room")
       ->capture_default_str();
+  cmd.add_option("--tracking-error", tracking_error_m,
+                 "the arm's largest tracking error, added to xi [m] (measure it on a real robot: docs/safety.md)")
+      ->capture_default_str();
 }
 
 void RuleOptions::apply(safety::SupervisorParams& p) const {
@@ -63,6 +66,9 @@ void RuleOptions::apply(safety::SupervisorParams& p) const {
   if (!(torque_margin >= 0.0 && torque_margin <= 0.5))
     throw std::runtime_error("--torque-margin " + num(torque_margin) + " must be in [0, 0.5]");
   p.stop_time.torque_margin = torque_margin;
+  if (!(tracking_error_m >= 0.0 && tracking_error_m <= 0.1))
+    throw std::runtime_error("--tracking-error " + num(tracking_error_m) + " must be in [0, 0.1] m");
+  p.tracking_error_m = tracking_error_m;
 }
 
 void FreshnessOptions::add_to(CLI::App& cmd) {

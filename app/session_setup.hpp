@@ -20,12 +20,13 @@ struct SessionVideoOptions;
 void add_video_options(CLI::App& cmd, SessionVideoOptions& options);
 
 /// The supervisor's rules that a user may switch, shared by `sim`, `replay`, `live` and (the stop
-/// end) `campaign`: --stop-end, --directed-speed, --static-zones, --torque-margin.
+/// end) `campaign`: --stop-end, --directed-speed, --static-zones, --torque-margin, --tracking-error.
 struct RuleOptions {
   std::string stop_end = "free";
   std::string directed_speed = "auto";
   std::string static_zones = "per-capsule";
   double torque_margin = safety::StopTimeParams{}.torque_margin;
+  double tracking_error_m = safety::kTrackingErrorBound_m;
   void add_to(CLI::App& cmd);
   /// Sets them in `p` (whose approach is already chosen); throws std::runtime_error naming the
   /// option and value that is not one.

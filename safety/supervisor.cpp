@@ -104,6 +104,8 @@ void SupervisorParams::validate() const {
     fail("restart_dwell_s = " + std::to_string(restart_dwell_s) + " must be >= 0");
   if (!(restart_margin_m >= 0.0) || !std::isfinite(restart_margin_m))
     fail("restart_margin_m = " + std::to_string(restart_margin_m) + " must be >= 0");
+  if (!(tracking_error_m >= 0.0) || !(tracking_error_m <= 0.1))
+    fail("tracking_error_m = " + std::to_string(tracking_error_m) + " must be in [0, 0.1]");
   if (restart_lookahead_samples < 1) fail("restart_lookahead_samples = " + std::to_string(restart_lookahead_samples) + " must be >= 1");
   if (!(q_limit_tolerance_rad >= 0.0)) fail("q_limit_tolerance_rad = " + std::to_string(q_limit_tolerance_rad) + " must be >= 0");
   if (!(deadline_s > 0.0)) fail("deadline_s = " + std::to_string(deadline_s) + " must be > 0");
@@ -130,6 +132,15 @@ Supervisor::Supervisor(const robot::Model& model, const robot::WaypointTrajector
 }
 
 Supervisor::~Supervisor() = default;
+
+SeparationParams Supervisor::zone_params(const HumanInput& human) const {
+  SeparationParams sep = params_.separation;
+  sep.t_reaction_s = horizon_s();
+  sep.xi_m += params_.tracking_error_m;
+  // The human may have moved since its data was taken: its reach grows by v_h * age.
+  if (std::isfinite(human.age_s) && human.age_s > 0.0) sep.xi_m += sep.v_human_mps * human.age_s;
+  return sep;
+}
 
 double Supervisor::horizon_s() const {
   return kReactionHorizonPeriods * params_.separation.t_reaction_s + params_.late_allowance_s;
@@ -221,10 +232,7 @@ void Supervisor::size_zones(double t0_s, const Ref& reference, const HumanInput&
   if (stop.status == StopTimeStatus::kInfeasibleFallback && out_.status == CycleStatus::kOk) out_.status = CycleStatus::kSolverFallback;
   candidate_ = Candidate{true, reference, t0_s + horizon_s};
 
-  // The human may have moved since its data was taken: its reach grows by v_h * age.
-  SeparationParams sep = params_.separation;
-  sep.t_reaction_s = horizon_s;
-  if (std::isfinite(human.age_s) && human.age_s > 0.0) sep.xi_m += sep.v_human_mps * human.age_s;
+  const SeparationParams sep = zone_params(human);
   if (params_.approach == Approach::kStaticIso) {
     const robot::RobotCapsules caps = robot::robot_capsules(model_, robot::forward_kinematics(model_, ref.at(t0_s).q_rad));
     for (int k = 0; k < robot::kNumCapsules; ++k) {
@@ -284,9 +292,7 @@ bool Supervisor::lookahead_clear(double t0_s, const HumanInput& human, ZoneCheck
   // sample, without touching the previous cycle's stop time.
   const TrajectoryView ref = view(Ref{RefKind::kRestart, t0_s});
   const int n = params_.restart_lookahead_samples;
-  SeparationParams sep = params_.separation;
-  sep.t_reaction_s = horizon_s();
-  if (std::isfinite(human.age_s) && human.age_s > 0.0) sep.xi_m += sep.v_human_mps * human.age_s;
+  const SeparationParams sep = zone_params(human);
   tightest = ZoneCheck{};
   tightest.zone_clearance_m = std::numeric_limits<double>::infinity();
   for (int j = 0; j < n; ++j) {

@@ -93,6 +93,9 @@ const char* to_string(CycleStatus status);
 /// True for the statuses that force a stop.
 bool forces_stop(CycleStatus status);
 
+/// The tracking error bound the zones allow for by default (measured, docs/safety.md).
+inline constexpr double kTrackingErrorBound_m = 0.002;
+
 struct SupervisorParams {
   Approach approach = Approach::kOptimized;
   StopSolver solver = StopSolver::kExact;
@@ -109,6 +112,9 @@ struct SupervisorParams {
   bool enforce_deadline = false;       ///< Live: a cycle slower than deadline_s is a missed deadline.
   double deadline_s = 0.005;           ///< Usually t_r.
   double late_allowance_s = 0.0;       ///< Cycle lateness the zones are sized for (see the top); >= 0.
+  /// The zones are sized on the reference; the arm is where the tracking controller got it, within
+  /// this much (largest capsule end-point error measured in the campaigns, docs/safety.md). Added to ξ.
+  double tracking_error_m = kTrackingErrorBound_m;
   double standstill_qd_radps = 0.01;   ///< |qd| below which a robot whose stop has ended is stopped.
   double restart_dwell_s = 0.1;        ///< The restart look-ahead must be clear this long (3 frames of a 30 Hz tracker).
   double restart_margin_m = 0.05;      ///< ... by this clearance (tracker noise + one 30 Hz frame at v_h).
@@ -204,6 +210,9 @@ class Supervisor {
   void engage_stop(double t0_s);
   void hold(double t0_s, const robot::Vector7d& q_rad);
   double horizon_s() const;
+  /// The separation terms of this cycle's zones: the reaction horizon, ξ plus the tracking error
+  /// bound plus v_h × the human's age.
+  SeparationParams zone_params(const HumanInput& human) const;
 
   const robot::Model& model_;
   const robot::WaypointTrajectory& task_;

@@ -628,6 +628,7 @@ std::string summary_json(const CampaignPlan& plan, const std::vector<RunRecord>&
     s["tau_clamped_steps"] = clamped;
     s["tracking_rms_rad"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.tracking_rms_rad; }));
     s["tracking_max_rad"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.tracking_max_rad; }));
+    s["tracking_max_m"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.tracking_max_m; }));
     per.push_back(s);
   }
   j["approaches"] = per;

@@ -102,6 +102,7 @@ SimMetrics compute_metrics(const TimeSeries& series, const MetricsParams& params
     const robot::Vector7d e = s.q_rad - s.q_ref_rad;
     tracking_sq += e.squaredNorm();
     m.tracking_max_rad = std::max(m.tracking_max_rad, e.cwiseAbs().maxCoeff());
+    m.tracking_max_m = std::max(m.tracking_max_m, s.tracking_error_m);
     m.tau_clamped_steps += s.tau_clamped;
     m.min_distance_m = std::min(m.min_distance_m, s.min_distance_m);
     m.human_fastest_mps = std::max(m.human_fastest_mps, s.human_speed_mps);
@@ -238,6 +239,7 @@ std::string metrics_to_json(const RunInfo& info, const SimMetrics& m) {
   j["human_too_fast_events"] = m.human_too_fast_events;
   j["tracking_rms_rad"] = number(m.tracking_rms_rad);
   j["tracking_max_rad"] = number(m.tracking_max_rad);
+  j["tracking_max_m"] = number(m.tracking_max_m);
   j["tau_clamped_steps"] = m.tau_clamped_steps;
   j["waypoint_times_s"] = numbers(m.waypoint_times_s);
   return j.dump(2) + "\n";
@@ -300,6 +302,7 @@ void metrics_from_json(const std::string& text, const std::string& where, RunInf
     m.late_p99_ms = optional_num("late_p99_ms", 0.0);
     m.late_max_ms = optional_num("late_max_ms", 0.0);
     m.contacts_fast_human = optional_int("contacts_fast_human");
+    m.tracking_max_m = optional_num("tracking_max_m", 0.0);
     m.human_fastest_mps = optional_num("human_fastest_mps", 0.0);
     m.human_too_fast_events = optional_int("human_too_fast_events");
     m.waypoint_times_s.clear();

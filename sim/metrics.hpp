@@ -36,7 +36,9 @@
 //    R-IDLE threshold). It also counts a human walking into a robot that has completed its stop
 //    while the tracking controller still settles (|qd| of a few mrad/s); contact_qd_max_radps,
 //    the largest |qd| during any contact, shows how still the robot was.
-//  - Tracking error: q - q_ref at each sample, RMS over samples and joints, and the largest |.|.
+//  - Tracking error: q - q_ref at each sample, RMS over samples and joints, and the largest |.|;
+//    in Cartesian space the largest distance between a capsule end point at the measured and at the
+//    reference configuration (the zones are sized on the reference).
 
 #include "robot/kinematics.hpp"
 #include "safety/separation.hpp"
@@ -59,6 +61,7 @@ struct ControlSample {
   robot::Vector7d tau_Nm = robot::Vector7d::Zero();      ///< Motor torque applied over the step.
   robot::Vector7d q_ref_rad = robot::Vector7d::Zero();   ///< The supervisor's reference at t_s.
   bool tau_clamped = false;                              ///< The controller clamped a torque to its limit.
+  double tracking_error_m = 0.0;                         ///< Largest capsule end-point distance, measured vs reference pose.
   double min_distance_m = 0.0;                           ///< Robot (measured) to human (as sighted), surface distance.
   bool human_in_workspace = false;
   double human_speed_mps = 0.0;                          ///< Fastest tracked person's measured speed.
@@ -161,6 +164,7 @@ struct SimMetrics {
   double contact_qd_max_radps = 0.0;  ///< Largest |qd| while in contact; NaN without a contact.
   double tracking_rms_rad = 0.0;
   double tracking_max_rad = 0.0;
+  double tracking_max_m = 0.0;        ///< Largest Cartesian tracking error of a capsule end point (what ξ must cover).
   int tau_clamped_steps = 0;          ///< Control steps in which the controller hit a torque limit.
   /// Times of the way-point arrivals: the first cycle heading for the next way point, then T-TIME.
   std::vector<double> waypoint_times_s;

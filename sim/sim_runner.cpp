@@ -283,8 +283,11 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
     s.tau_Nm = cmd.tau_Nm;
     s.q_ref_rad = ref.q_rad;
     s.tau_clamped = cmd.clamped;
-    s.min_distance_m = min_surface_distance_m(robot::robot_capsules(model, robot::forward_kinematics(model, measured.q_rad)),
-                                              observed.sighted);
+    const robot::RobotCapsules at = robot::robot_capsules(model, robot::forward_kinematics(model, measured.q_rad));
+    const robot::RobotCapsules wanted = robot::robot_capsules(model, robot::forward_kinematics(model, ref.q_rad));
+    for (int k = 0; k < robot::kNumCapsules; ++k)
+      s.tracking_error_m = std::max({s.tracking_error_m, (at[k].a_Base_m - wanted[k].a_Base_m).norm(), (at[k].b_Base_m - wanted[k].b_Base_m).norm()});
+    s.min_distance_m = min_surface_distance_m(at, observed.sighted);
     s.human_in_workspace = human_in_workspace(observed.sighted, config.metrics.r_ws_m);
     s.human_speed_mps = observed.tracks.fastest_mps;
     if (observed.tracks.fastest_mps > config.supervisor.separation.v_human_mps) too_fast_until_s = t + 1.0;

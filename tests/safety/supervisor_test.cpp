@@ -109,7 +109,7 @@ TEST(Supervisor, ZoneTermsFollowTheEquations) {
     const ZoneTerms& z = out.zones[k];
     // The reaction horizon is two supervisor periods (supervisor.hpp).
     EXPECT_NEAR(z.S_h_m, 1.6 * (2 * 0.005 + out.t_stop_s), 1e-12);
-    EXPECT_NEAR(z.r_sz_m, z.r_v_m + z.S_h_m + z.S_r_m + z.S_s_m, 1e-12);
+    EXPECT_NEAR(z.r_sz_m, z.r_v_m + z.S_h_m + z.S_r_m + z.S_s_m + kTrackingErrorBound_m, 1e-12);   // ξ = 0 + tracking
     // The base capsule's end caps lie on joint 1's axis: they never move.
     if (k == 0) EXPECT_NEAR(z.S_r_m, 0.0, 1e-15);
     else EXPECT_GT(z.S_r_m, 0.0);
