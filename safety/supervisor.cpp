@@ -388,11 +388,19 @@ const CycleOutput& Supervisor::step(double t0_s, const robot::JointState& measur
       const robot::Quintic fastest = robot::restart_trajectory(model_, q_here, task_.waypoints()[target], std::max(0.01, not_before_s));
       // The fastest restart whose look-ahead is clear: a slower one has smaller zones, so the robot
       // can creep past a person standing near its path instead of restarting and stopping again.
-      bool clear = false;
-      ZoneCheck tightest;
-      for (double slowdown : kRestartSlowdowns) {
+      // The zones at the same point of the path shrink with the speed, so the slowest restart is
+      // tried first: if it is not clear, none is (one look-ahead while a person blocks the arm).
+      auto try_restart = [&](double slowdown, ZoneCheck& check) {
         restart_ = robot::restart_trajectory(model_, q_here, task_.waypoints()[target], slowdown * fastest.duration_s());
-        if ((clear = lookahead_clear(t0_s, human, tightest))) break;
+        return lookahead_clear(t0_s, human, check);
+      };
+      ZoneCheck tightest;
+      bool clear = try_restart(kRestartSlowdowns.back(), tightest);
+      if (clear) {
+        ZoneCheck unused;
+        for (size_t k = 0; k + 1 < kRestartSlowdowns.size(); ++k)
+          if (try_restart(kRestartSlowdowns[k], unused)) break;
+          else if (k + 2 == kRestartSlowdowns.size()) try_restart(kRestartSlowdowns.back(), unused);
       }
       // A restart that would make the arm collide with itself is refused (the arm stays stopped).
       if (clear && !admissible(restart_)) {
