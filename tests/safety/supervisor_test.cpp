@@ -348,6 +348,32 @@ TEST(Supervisor, StopsArePlannedWithRoomForTheController) {
   }
 }
 
+TEST(Supervisor, AStopThatWouldLeaveAJointLimitEndsWhereItBegan) {
+  // Joint 4 runs up to 0.5 mrad below its upper limit; Approach 3 stops in t_s,wc = 1 s, so the
+  // free end q + qd t_s / 2 + qdd t_s^2 / 12 of a stop begun at 70 % of the segment lies beyond it.
+  const robot::JointLimits& L = panda().limits;
+  std::vector<Vector7d> w(2, (Vector7d() << 0.0, 0.0, 0.0, -2.0, 0.0, 1.8, 0.0).finished());
+  w[1][3] = L.q_max_rad[3] - 5e-4;
+  const robot::WaypointTrajectory task(w, 2.0);
+  for (robot::StopEnd end : {robot::StopEnd::kMinimumJerk, robot::StopEnd::kInitial}) {
+    SupervisorParams p;
+    p.approach = Approach::kStaticIso;
+    p.stop_time.t_stop_wc_s = 1.0;
+    p.stop_time.stop_end = end;
+    Supervisor sup(panda(), task, p);
+    ASSERT_FALSE(sup.step(1.395, task.at(1.395), person_at(20.0, 0.0)).stop_engaged);
+    const JointState start = task.at(1.4 + 0.005);
+    ASSERT_GT(robot::stop_end_position(start, 1.0, robot::StopEnd::kMinimumJerk)[3], L.q_max_rad[3] + 0.01) << "the case must bite";
+    const CycleOutput& out = sup.step(1.4, task.at(1.4), person_at(0.3, 0.3));
+    ASSERT_TRUE(out.stop_engaged);
+    for (double t = out.stop_start_s; t <= out.stop_start_s + out.stop_duration_s; t += 0.005)
+      EXPECT_LE(sup.reference(t).q_rad[3], L.q_max_rad[3] + p.q_limit_tolerance_rad) << t;
+    Supervisor probe(panda(), task, p);
+    probe.step(1.395, task.at(1.395), person_at(20.0, 0.0));
+    EXPECT_EQ(probe.step(1.4, task.at(1.4), person_at(20.0, 0.0)).stop_end_changed, end == robot::StopEnd::kMinimumJerk);
+  }
+}
+
 TEST(Supervisor, RejectsBadParameters) {
   const auto expect_invalid = [](SupervisorParams p, const std::string& field) {
     try {
