@@ -374,6 +374,38 @@ TEST(Supervisor, AStopThatWouldLeaveAJointLimitEndsWhereItBegan) {
   }
 }
 
+TEST(Supervisor, IpoptKeepsTheLastStopTimeThatStillPassesBeforeTheWorstCase) {
+  // With its iterations capped at 3 Ipopt sometimes ends on an iterate that fails the torque check;
+  // then the previous cycle's stop time is kept if the check (all K samples, the planner's
+  // certificate) still passes it, before the paper's worst case.
+  int kept = 0, fallbacks = 0;
+#ifdef DYNZONE_SANITIZE
+  GTEST_SKIP() << "Ipopt solves at every cycle: a logic test, too slow under the sanitizers";
+#endif
+  for (int cap : {3}) {
+    SupervisorParams p;
+    p.solver = StopSolver::kIpopt;
+    p.ipopt.max_iterations = cap;
+    Supervisor sup(panda(), table1(), p);
+    StopTimePlanner checker(panda(), p.stop_time);
+    double previous = p.stop_time.t_stop_wc_s;
+    for (int c = 0; c < 800; ++c) {
+      const double t0 = c * 0.005;
+      const HumanInput h = t0 >= 0.5 && t0 < 1.0 ? person_at(0.3, 0.3) : person_at(5.0, 0.0);
+      const JointState at = sup.reference(t0);
+      const CycleOutput& out = sup.step(t0, at, h);
+      fallbacks += out.solver_status == StopTimeStatus::kInfeasibleFallback;
+      if (out.solver_status == StopTimeStatus::kOptimal && out.t_stop_s == previous && previous < p.stop_time.t_stop_wc_s) {
+        ++kept;
+        EXPECT_LE(checker.max_torque_ratio(sup.reference(t0 + 0.01), out.t_stop_s, p.stop_time.num_samples), 1.0 + 1e-12) << t0;
+      }
+      previous = out.t_stop_s;
+    }
+  }
+  std::printf("ipopt capped at 3 iterations, 800 cycles: %d kept the previous stop time, %d fell back to t_s,wc\n", kept, fallbacks);
+  EXPECT_GT(kept, 0);
+}
+
 TEST(Supervisor, RejectsBadParameters) {
   const auto expect_invalid = [](SupervisorParams p, const std::string& field) {
     try {
