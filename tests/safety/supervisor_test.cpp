@@ -8,12 +8,14 @@
 #include <gtest/gtest.h>
 
 #include "safety/stop_time.hpp"
+#include "safety/task_generator.hpp"
 
 #include <atomic>
 #include <cmath>
 #include <functional>
 #include <cstdlib>
 #include <new>
+#include <random>
 
 // Counting allocator: every operator new in this test program passes through here.
 namespace {
@@ -404,6 +406,43 @@ TEST(Supervisor, IpoptKeepsTheLastStopTimeThatStillPassesBeforeTheWorstCase) {
   }
   std::printf("ipopt capped at 3 iterations, 800 cycles: %d kept the previous stop time, %d fell back to t_s,wc\n", kept, fallbacks);
   EXPECT_GT(kept, 0);
+}
+
+TEST(Supervisor, ARestartThatWouldCollideWithTheArmItselfIsRefused) {
+  // A seeded search for two collision-free configurations whose joint-space straight line makes
+  // non-adjacent capsules touch halfway. Held at the start by a person, the robot never restarts
+  // along it, and says why.
+  std::mt19937_64 rng(12);
+  const robot::JointLimits& L = panda().limits;
+  auto draw = [&] {
+    Vector7d q;
+    for (int i = 0; i < robot::kNumJoints; ++i) q[i] = std::uniform_real_distribution<double>(L.q_min_rad[i], L.q_max_rad[i])(rng);
+    return q;
+  };
+  std::vector<Vector7d> w;
+  for (int n = 0; n < 20000 && w.empty(); ++n) {
+    const Vector7d a = draw(), b = draw();
+    if (self_collision_free(panda(), a, 0.05) && self_collision_free(panda(), b, 0.05) && !self_collision_free(panda(), 0.5 * (a + b)))
+      w = {a, b};
+  }
+  ASSERT_FALSE(w.empty()) << "no such pair found";
+  const robot::WaypointTrajectory task(w, 10.0);   // slow enough for every limit
+  Supervisor sup(panda(), task, SupervisorParams{});
+  const robot::RobotCapsules caps = robot::robot_capsules(panda(), robot::forward_kinematics(panda(), w[0]));
+  const Eigen::Vector3d hand = caps[3].b_Base_m;
+  HumanInput at_hand;
+  at_hand.known = true;
+  at_hand.capsules.count = 1;
+  at_hand.capsules.capsules[0] = Capsule{Segment{hand, hand}, 0.1};
+  ASSERT_TRUE(sup.step(0.0, task.at(0.0), at_hand).stop_engaged);
+  bool refused = false, restarted = false;
+  for (int c = 1; c < 200; ++c) {
+    const CycleOutput& out = sup.step(c * 0.005, sup.reference(c * 0.005), person_at(20.0, 0.0));
+    refused |= out.restart_self_collision;
+    restarted |= out.restart_engaged;
+  }
+  EXPECT_TRUE(refused);
+  EXPECT_FALSE(restarted);
 }
 
 TEST(Supervisor, RejectsBadParameters) {
