@@ -169,6 +169,13 @@ StopTimeResult Supervisor::plan_stop(const robot::JointState& start) {
           r.t_stop_s = t_prev_stop_s_;
           r.status = StopTimeStatus::kOptimal;
         }
+        // Ipopt not finding a feasible point does not mean there is none: the exact solver's
+        // certified answer, where it has one, before the worst case.
+        if (r.status == StopTimeStatus::kInfeasibleFallback) {
+          const StopTimeResult certified = planner_.solve_exact(start, t_prev_stop_s_);
+          if (certified.status == StopTimeStatus::kOptimal) r = StopTimeResult{certified.t_stop_s, StopTimeStatus::kFirstFeasible,
+                                                                              certified.max_torque_ratio, certified.torque_evaluations};
+        }
       } else {
         r = planner_.solve_exact(start, t_prev_stop_s_);
         out_.solver_iterations = r.torque_evaluations;

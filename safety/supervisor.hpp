@@ -43,8 +43,9 @@
 // Fail closed: a non-finite or out-of-range robot state, human data that is invalid, too old or
 // gapped, a stop-time solver error or a missed deadline each have a named CycleStatus and stop the
 // robot (or keep it stopped). No feasible stop time is not an error: the paper's rule uses t_s,wc,
-// and the status says kSolverFallback; the `ipopt` solver first keeps the previous cycle's stop
-// time if it is still feasible.
+// and the status says kSolverFallback. When Ipopt ends without a feasible point, the previous
+// cycle's stop time is kept if it is still feasible, else the exact solver's certified answer is
+// used (status kFirstFeasible); only when neither exists does t_s,wc apply.
 //
 // Real-time contract: step() does not allocate, throw or do I/O with the `exact` solver (Approaches
 // 1 and 2) and with Approach 3; the `ipopt` solver allocates inside Ipopt. One instance per thread.

@@ -379,7 +379,8 @@ TEST(Supervisor, AStopThatWouldLeaveAJointLimitEndsWhereItBegan) {
 TEST(Supervisor, IpoptKeepsTheLastStopTimeThatStillPassesBeforeTheWorstCase) {
   // With its iterations capped at 3 Ipopt sometimes ends on an iterate that fails the torque check;
   // then the previous cycle's stop time is kept if the check (all K samples, the planner's
-  // certificate) still passes it, before the paper's worst case.
+  // certificate) still passes it, else the exact solver's certified answer, before the paper's
+  // worst case.
   int kept = 0, fallbacks = 0;
 #ifdef DYNZONE_SANITIZE
   GTEST_SKIP() << "Ipopt solves at every cycle: a logic test, too slow under the sanitizers";
@@ -406,6 +407,7 @@ TEST(Supervisor, IpoptKeepsTheLastStopTimeThatStillPassesBeforeTheWorstCase) {
   }
   std::printf("ipopt capped at 3 iterations, 800 cycles: %d kept the previous stop time, %d fell back to t_s,wc\n", kept, fallbacks);
   EXPECT_GT(kept, 0);
+  EXPECT_EQ(fallbacks, 0) << "where Ipopt fails and the previous stop time does not pass, the exact solver's certified one is used";
 }
 
 TEST(Supervisor, ARestartThatWouldCollideWithTheArmItselfIsRefused) {
