@@ -70,9 +70,9 @@ class RecordedHuman final : public HumanSource {
     safety::HumanCapsules capsules;
   };
   std::vector<Frame> frames_;
+  RecordedHumanParams params_;
   perception::PersonTracker tracker_;
   size_t next_ = 0;   // the next list to hand to the tracker in this lap
-  RecordedHumanParams params_;
   double period_s_ = 0.0;
   int unplaceable_ = 0;
   int max_people_ = 0;

@@ -285,8 +285,8 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
     s.tau_clamped = cmd.clamped;
     const robot::RobotCapsules at = robot::robot_capsules(model, robot::forward_kinematics(model, measured.q_rad));
     const robot::RobotCapsules wanted = robot::robot_capsules(model, robot::forward_kinematics(model, ref.q_rad));
-    for (int k = 0; k < robot::kNumCapsules; ++k)
-      s.tracking_error_m = std::max({s.tracking_error_m, (at[k].a_Base_m - wanted[k].a_Base_m).norm(), (at[k].b_Base_m - wanted[k].b_Base_m).norm()});
+    for (int c = 0; c < robot::kNumCapsules; ++c)
+      s.tracking_error_m = std::max({s.tracking_error_m, (at[c].a_Base_m - wanted[c].a_Base_m).norm(), (at[c].b_Base_m - wanted[c].b_Base_m).norm()});
     s.min_distance_m = min_surface_distance_m(at, observed.sighted);
     s.human_in_workspace = human_in_workspace(observed.sighted, config.metrics.r_ws_m);
     s.human_speed_mps = observed.tracks.fastest_mps;
