@@ -266,7 +266,9 @@ TEST(TrackerFaults, APersonInsideTheZonesAtTheStartHoldsTheRobot) {
   EXPECT_EQ(r.series.cycles.front().stop_duration_s, 0.0);
   EXPECT_EQ(r.series.cycles.front().state, safety::SupervisorState::kStopped);
   for (const ControlSample& c : r.series.control)
-    if (c.t_s < 2.0) ASSERT_LT(c.qd_radps.norm(), 1e-3) << "the arm crept at " << c.t_s;   // the R-IDLE threshold
+    if (c.t_s < 2.0) {
+      ASSERT_LT(c.qd_radps.norm(), 1e-3) << "the arm crept at " << c.t_s;   // the R-IDLE threshold
+    }
   EXPECT_TRUE(r.metrics.finished);
   EXPECT_GE(r.metrics.t_time_s, 2.0 + task.duration_s());
 }
