@@ -270,13 +270,17 @@ void Supervisor::engage_stop(double t0_s) {
     StopTimeResult r = planner_.solve_exact(start, params_.stop_time.t_stop_wc_s);
     stop_ = admissible_stop(start, r);
   }
+  begin_stop(t_begin, SupervisorState::kStopping, stop_.duration_s());
+}
+
+void Supervisor::begin_stop(double t_begin_s, SupervisorState state, double duration_s) {
   previous_ = current_;
-  current_ = Ref{RefKind::kStop, t_begin};
-  switch_time_s_ = t_begin;
-  out_.state = SupervisorState::kStopping;
+  current_ = Ref{RefKind::kStop, t_begin_s};
+  switch_time_s_ = t_begin_s;
+  out_.state = state;
   out_.stop_engaged = true;
-  out_.stop_start_s = t_begin;
-  out_.stop_duration_s = stop_.duration_s();
+  out_.stop_start_s = t_begin_s;
+  out_.stop_duration_s = duration_s;
   clear_ = false;
 }
 
@@ -284,14 +288,7 @@ void Supervisor::hold(double t0_s, const robot::Vector7d& q_rad) {
   robot::JointState rest;
   rest.q_rad = q_rad;
   stop_ = robot::stop_trajectory(rest, params_.stop_time.t_stop_min_s, robot::StopEnd::kInitial);
-  previous_ = current_;
-  current_ = Ref{RefKind::kStop, t0_s};
-  switch_time_s_ = t0_s;
-  out_.state = SupervisorState::kStopped;
-  out_.stop_engaged = true;
-  out_.stop_start_s = t0_s;
-  out_.stop_duration_s = 0.0;
-  clear_ = false;
+  begin_stop(t0_s, SupervisorState::kStopped, 0.0);
 }
 
 bool Supervisor::lookahead_clear(double t0_s, const HumanInput& human, ZoneCheck& tightest) {

@@ -210,6 +210,8 @@ class Supervisor {
   bool lookahead_clear(double t0_s, const HumanInput& human, ZoneCheck& tightest);
   void engage_stop(double t0_s);
   void hold(double t0_s, const robot::Vector7d& q_rad);
+  /// Switches the reference to stop_ from t_begin_s and records the stop in the output.
+  void begin_stop(double t_begin_s, SupervisorState state, double duration_s);
   double horizon_s() const;
   /// The separation terms of this cycle's zones: the reaction horizon, ξ plus the tracking error
   /// bound plus v_h × the human's age.

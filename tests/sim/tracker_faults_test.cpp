@@ -120,6 +120,16 @@ Outcome replay(const SkeletonSession& faulty, const SkeletonSession& truth, cons
   return {r.metrics, r.series.events};
 }
 
+/// The session once through the whole path, as `dynzone replay --once` would run it.
+SimResult replay_once(const SkeletonSession& s, const robot::WaypointTrajectory& task, double max_time_s) {
+  RecordedHumanParams p;
+  p.loop = false;
+  RecordedHuman human(s, p);
+  SimConfig config;
+  config.max_time_s = max_time_s;
+  return run_session(test::panda(), task, config, human);
+}
+
 constexpr int kLists = 300;   // 10 s at 30 Hz
 
 SkeletonSession standing_at(const Eigen::Vector2d& p, const std::function<bool(int)>& reported = [](int) { return true; }) {
@@ -203,12 +213,7 @@ TEST(TrackerFaults, TrackerLatencyOnlyEnlargesTheZones) {
     const SkeletonSession s = test::tracker_session(kLists, 30.0, latency_ms * 1000, [](int, double t) {
       return std::vector<Skeleton>{test::standing_person(1.4 - 0.1 * t, 3.0 - 0.5 * t)};
     });
-    RecordedHumanParams p;
-    p.loop = false;
-    RecordedHuman human(s, p);
-    SimConfig config;
-    config.max_time_s = 9.0;
-    const SimResult r = run_session(test::panda(), task, config, human);
+    const SimResult r = replay_once(s, task, 9.0);
     for (const SessionEvent& e : r.series.events) EXPECT_NE(e.kind, EventKind::kStaleInput) << latency_ms << " ms: " << e.text;
     EXPECT_TRUE(r.metrics.finished) << latency_ms << " ms";
     double max_age = 0.0;
@@ -222,12 +227,7 @@ TEST(TrackerFaults, DataAlwaysTooOldIsSaidOnceWithTheLimitThatWouldAcceptIt) {
   const SkeletonSession s = test::tracker_session(150, 30.0, 400'000, [](int, double) {
     return std::vector<Skeleton>{test::standing_person(3.0, 0.0)};
   });
-  RecordedHumanParams p;
-  p.loop = false;
-  RecordedHuman human(s, p);
-  SimConfig config;
-  config.max_time_s = 4.0;
-  const SimResult r = run_session(test::panda(), task, config, human);
+  const SimResult r = replay_once(s, task, 4.0);
   int stale = 0;
   for (const SessionEvent& e : r.series.events)
     if (e.kind == EventKind::kStaleInput) {
@@ -255,12 +255,7 @@ TEST(TrackerFaults, APersonInsideTheZonesAtTheStartHoldsTheRobot) {
     const Eigen::Vector2d at = away + 1.5 * std::max(0.0, t - 2.0) * away.normalized();
     return std::vector<Skeleton>{test::standing_person(at.x(), at.y())};
   });
-  RecordedHumanParams p;
-  p.loop = false;
-  RecordedHuman human(s, p);
-  SimConfig config;
-  config.max_time_s = 6.0;
-  const SimResult r = run_session(test::panda(), task, config, human);
+  const SimResult r = replay_once(s, task, 6.0);
   ASSERT_FALSE(r.series.cycles.empty());
   EXPECT_TRUE(r.series.cycles.front().stop_engaged);
   EXPECT_EQ(r.series.cycles.front().stop_duration_s, 0.0);
@@ -279,12 +274,7 @@ TEST(TrackerFaults, APersonFasterThanVhIsFlagged) {
   const SkeletonSession s = test::tracker_session(90, 30.0, 0, [](int, double t) {
     return std::vector<Skeleton>{test::standing_person(3.0, -3.0 + 3.0 * t)};
   });
-  RecordedHumanParams p;
-  p.loop = false;
-  RecordedHuman human(s, p);
-  SimConfig config;
-  config.max_time_s = 2.5;
-  const SimResult r = run_session(test::panda(), task, config, human);
+  const SimResult r = replay_once(s, task, 2.5);
   EXPECT_NEAR(r.metrics.human_fastest_mps, 3.0, 0.05);
   EXPECT_EQ(r.metrics.human_too_fast_events, 1);
   int flagged = 0;
