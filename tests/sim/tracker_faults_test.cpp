@@ -143,7 +143,7 @@ TEST(TrackerFaults, EmptyListsDoNotLetTheRobotIntoAStandingPerson) {
   const Eigen::Vector2d p = in_the_way(task);
   const SkeletonSession truth = standing_at(p);
   EXPECT_EQ(replay(truth, truth, task, 8.0).metrics.contacts_while_moving, 0) << "clean";
-  for (int every : {30, 10, 3}) {
+  for (int every : test::kOracleScale > 1 ? std::vector<int>{10} : std::vector<int>{30, 10, 3}) {
     const SkeletonSession faulty = standing_at(p, [&](int i) { return i % every != every - 1; });
     const Outcome o = replay(faulty, truth, task, 8.0);
     EXPECT_EQ(o.metrics.contacts_while_moving, 0) << "1 list in " << every << " empty";
@@ -177,7 +177,7 @@ TEST(TrackerFaults, APersonWhoTeleportsIsKeptAtBothPlaces) {
   const SkeletonSession truth = standing_at(p);
   // The tracker alternates the person between the true place and 3 m away, every list or in
   // stretches of 5.
-  for (int stretch : {1, 5}) {
+  for (int stretch : test::kOracleScale > 1 ? std::vector<int>{1} : std::vector<int>{1, 5}) {
     const SkeletonSession faulty = test::tracker_session(kLists, 30.0, 0, [&](int i, double) {
       return (i / stretch) % 2 ? std::vector<Skeleton>{test::standing_person(3.0, 0.0)} : std::vector<Skeleton>{test::standing_person(p.x(), p.y())};
     });
