@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "calibration/detail/lcm_messages.hpp"
+#include "perception/lcm_datagram.hpp"
 
 namespace dynzone::calibration {
 
@@ -45,8 +46,10 @@ struct LiveFeed::Impl {
       throw std::runtime_error("cannot open the LCM bus '" + (p.lcm_url.empty() ? std::string("(default)") : p.lcm_url) + "'");
     }
     // liblcm's C callbacks: the C++ wrapper's subscriptions fail UBSan's vptr check (LCM 1.3.1).
-    lcm_subscribe(lcm.getUnderlyingLCM(), params.status_channel.c_str(), &Impl::status_callback, this);
-    lcm_subscribe(lcm.getUnderlyingLCM(), params.image_channel.c_str(), &Impl::image_callback, this);
+    if (lcm_subscribe(lcm.getUnderlyingLCM(), params.status_channel.c_str(), &Impl::status_callback, this) == nullptr)
+      throw std::invalid_argument("--status-channel '" + params.status_channel + "' is not a channel liblcm can subscribe");
+    if (lcm_subscribe(lcm.getUnderlyingLCM(), params.image_channel.c_str(), &Impl::image_callback, this) == nullptr)
+      throw std::invalid_argument("--image-channel '" + params.image_channel + "' is not a channel liblcm can subscribe");
     receiver = std::thread([this] {
       while (!stop.load()) lcm.handleTimeout(50);
     });
@@ -57,10 +60,20 @@ struct LiveFeed::Impl {
   }
 
   static void status_callback(const lcm_recv_buf_t* buffer, const char* channel, void* self) {
-    static_cast<Impl*>(self)->on_status({static_cast<const std::uint8_t*>(buffer->data), buffer->data_size}, channel);
+    auto* impl = static_cast<Impl*>(self);
+    if (const auto bytes = perception::lcm_message_bytes(buffer->data, buffer->data_size)) impl->on_status(*bytes, channel);
+    else impl->on_malformed(channel, buffer->data_size);
   }
-  static void image_callback(const lcm_recv_buf_t* buffer, const char*, void* self) {
-    static_cast<Impl*>(self)->on_image({static_cast<const std::uint8_t*>(buffer->data), buffer->data_size});
+  static void image_callback(const lcm_recv_buf_t* buffer, const char* channel, void* self) {
+    auto* impl = static_cast<Impl*>(self);
+    if (const auto bytes = perception::lcm_message_bytes(buffer->data, buffer->data_size)) impl->on_image(*bytes);
+    else impl->on_malformed(channel, buffer->data_size);
+  }
+
+  void on_malformed(const std::string& channel, std::uint32_t data_size) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    ++snap.bad_messages;
+    snap.last_problem = channel + ": malformed datagram, liblcm reports an impossible size of " + std::to_string(data_size) + " bytes";
   }
 
   void on_status(std::span<const std::uint8_t> bytes, const std::string& channel) {

@@ -1,4 +1,6 @@
 find_package(Threads REQUIRED)
+# GLib: to compile a channel expression exactly as liblcm does (bus_recorder.cpp).
+pkg_check_modules(GLIB REQUIRED IMPORTED_TARGET glib-2.0)
 
 # dynzone_perception: humans from the outside world. COCO-18 skeletons, their validation and
 # LCM encoding, LCM event logs (sessions), BVH motion capture and its conversion to skeletons,
@@ -16,8 +18,9 @@ add_library(dynzone_perception
   person_tracker.cpp
   skeleton_subscriber.cpp
   bus_recorder.cpp
+  lcm_datagram.cpp
 )
 target_include_directories(dynzone_perception PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dynzone_perception
   PUBLIC dynzone_safety Eigen3::Eigen
-  PRIVATE dynzone_lcmtypes PkgConfig::LCM Threads::Threads dynzone_warnings)
+  PRIVATE dynzone_lcmtypes PkgConfig::LCM PkgConfig::GLIB Threads::Threads dynzone_warnings)

@@ -1,11 +1,13 @@
 #include "perception/skeleton_subscriber.hpp"
 
+#include "perception/lcm_datagram.hpp"
 #include "perception/skeleton_lcm.hpp"
 
 #include <lcm/lcm-cpp.hpp>
 
 #include <atomic>
 #include <mutex>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <thread>
@@ -25,15 +27,19 @@ struct SkeletonSubscriber::Impl {
   std::uint64_t sequence = 0;
   SubscriberStats stats;
 
-  Impl(const std::string& url, const SkeletonLimits& l) : limits(l), bus(url) {}
+  std::optional<int> port;  // the udpm port, for the kernel's drop count
+
+  Impl(const std::string& url, const SkeletonLimits& l) : limits(l), bus(url), port(lcm_udpm_port(url)) {}
 
   // liblcm's C callback: the C++ wrapper's subscriptions fail UBSan's vptr check (LCM 1.3.1).
   static void on_message(const lcm_recv_buf_t* rbuf, const char*, void* self) { static_cast<Impl*>(self)->handle(rbuf); }
 
   void handle(const lcm_recv_buf_t* rbuf) {
     const auto now = std::chrono::steady_clock::now();
-    const std::span<const std::uint8_t> bytes(static_cast<const std::uint8_t*>(rbuf->data), rbuf->data_size);
-    const SkeletonDecode d = decode_skeleton_list(bytes, decoded);
+    const auto bytes = lcm_message_bytes(rbuf->data, rbuf->data_size);
+    SkeletonDecode d;
+    if (bytes) d = decode_skeleton_list(*bytes, decoded);
+    else d.error = "malformed datagram: liblcm reports an impossible size of " + std::to_string(rbuf->data_size) + " bytes";
     SkeletonCheck check;
     if (d.ok) check = check_skeletons(decoded, limits);
     std::lock_guard lock(mutex);
@@ -67,7 +73,8 @@ SkeletonSubscriber::SkeletonSubscriber(const std::string& lcm_url, const std::st
   if (!impl_->bus.good()) throw std::runtime_error("cannot open the LCM bus '" + lcm_url + "'");
   impl_->newest.bodies.reserve(static_cast<size_t>(limits.max_bodies));
   impl_->decoded.bodies.reserve(static_cast<size_t>(limits.max_bodies));
-  lcm_subscribe(impl_->bus.getUnderlyingLCM(), channel.c_str(), &Impl::on_message, impl_.get());
+  if (lcm_subscribe(impl_->bus.getUnderlyingLCM(), channel.c_str(), &Impl::on_message, impl_.get()) == nullptr)
+    throw std::invalid_argument("skeleton channel '" + channel + "' is not a channel liblcm can subscribe (a bad regular expression?)");
   impl_->thread = std::thread([impl = impl_.get()] { impl->run(); });
 }
 
@@ -90,8 +97,11 @@ std::uint64_t SkeletonSubscriber::latest(std::uint64_t after_sequence, SkeletonL
 }
 
 SubscriberStats SkeletonSubscriber::stats() const {
+  const std::optional<std::int64_t> drops = impl_->port ? udp_receive_drops(*impl_->port) : std::nullopt;
   std::lock_guard lock(impl_->mutex);
-  return impl_->stats;
+  SubscriberStats st = impl_->stats;
+  st.receive_drops = drops.value_or(-1);
+  return st;
 }
 
 }  // namespace dynzone::perception
