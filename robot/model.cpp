@@ -1,12 +1,15 @@
 #include "robot/model.hpp"
 
 #include "robot/urdf_loader.hpp"
+#include "robot/yaml_unique_keys.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <numbers>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -28,14 +31,14 @@ std::string fmt(double v) {
 /// Reads the YAML parameter file strictly: every key must be known, every expected key present.
 class ParamsReader {
  public:
-  explicit ParamsReader(std::string path) : path_(std::move(path)) {
-    if (!std::filesystem::is_regular_file(path_)) throw std::runtime_error("parameter file '" + path_ + "' does not exist");
+  ParamsReader(const std::string& text, std::string source) : path_(std::move(source)) {
     try {
-      root_ = YAML::LoadFile(path_);
+      root_ = YAML::Load(text);
     } catch (const YAML::Exception& e) {
       fail(path_, std::string("malformed YAML: ") + e.what());
     }
     if (!root_.IsMap()) fail(path_, "the top level must be a mapping");
+    detail::reject_duplicate_keys(root_, "'" + path_ + "'");
   }
 
   YAML::Node node(const YAML::Node& parent, const std::string& key, const std::string& where) const {
@@ -95,6 +98,14 @@ void read_params(const ParamsReader& r, Model& m, const std::vector<std::string>
   const std::string& file = r.path();
   r.only_keys(r.root(), {"robot", "gravity_mps2", "limits", "friction", "capsules"}, "");
   m.gravity_Base_mps2 = r.vector<3>(r.node(r.root(), "gravity_mps2", ""), "gravity_mps2");
+  using P = RobotFileLimits;
+  const Eigen::Vector3d& g = m.gravity_Base_mps2;
+  const std::string g_text = "gravity_mps2 = [" + fmt(g.x()) + ", " + fmt(g.y()) + ", " + fmt(g.z()) + "]";
+  if (!(g.norm() >= P::kGravityMin_mps2 && g.norm() <= P::kGravityMax_mps2))
+    fail(file, g_text + ": its magnitude " + fmt(g.norm()) + " m/s^2 is not Earth's (" + fmt(P::kGravityMin_mps2) + ".." +
+                   fmt(P::kGravityMax_mps2) + ")");
+  if (!(-g.z() >= g.norm() * std::cos(P::kGravityMaxTilt_deg * std::numbers::pi / 180.0)))
+    fail(file, g_text + " must point down the base's -z axis (within " + fmt(P::kGravityMaxTilt_deg) + " deg): the arm stands on a floor");
 
   const YAML::Node lim = r.node(r.root(), "limits", "");
   r.only_keys(lim, {"q_min_rad", "q_max_rad", "qd_max_radps", "qdd_max_radps2", "qddd_max_radps3", "tau_max_Nm"}, "limits");
@@ -116,6 +127,17 @@ void read_params(const ParamsReader& r, Model& m, const std::vector<std::string>
                                                        {"tau_max_Nm", L.tau_max_Nm[i]}};
     for (const auto& [name, v] : positive)
       if (!(v > 0.0)) fail(file, std::string("limits.") + name + j + " = " + fmt(v) + " must be > 0");
+    const std::pair<const char*, std::pair<double, double>> bounded[] = {
+        {"q_min_rad", {std::abs(L.q_min_rad[i]), P::kJointRangeMax_rad}},
+        {"q_max_rad", {std::abs(L.q_max_rad[i]), P::kJointRangeMax_rad}},
+        {"qd_max_radps", {L.qd_max_radps[i], P::kVelocityMax_radps}},
+        {"qdd_max_radps2", {L.qdd_max_radps2[i], P::kAccelerationMax_radps2}},
+        {"qddd_max_radps3", {L.qddd_max_radps3[i], P::kJerkMax_radps3}},
+        {"tau_max_Nm", {L.tau_max_Nm[i], P::kTorqueMax_Nm}}};
+    for (const auto& [name, v] : bounded)
+      if (v.first > v.second)
+        fail(file, std::string("limits.") + name + j + " = " + fmt(v.first) + " exceeds the plausible " + fmt(v.second) +
+                       " (magnitude; docs/parameters.md)");
   }
 
   const YAML::Node fr = r.node(r.root(), "friction", "");
@@ -127,6 +149,14 @@ void read_params(const ParamsReader& r, Model& m, const std::vector<std::string>
   for (int i = 0; i < kNumJoints; ++i) {
     if (m.friction.phi1_Nm[i] < 0.0) fail(file, "friction.phi1_Nm[" + std::to_string(i) + "] = " + fmt(m.friction.phi1_Nm[i]) + " must be >= 0");
     if (m.friction.phi2_sprad[i] < 0.0) fail(file, "friction.phi2_sprad[" + std::to_string(i) + "] = " + fmt(m.friction.phi2_sprad[i]) + " must be >= 0");
+    const std::pair<const char*, std::pair<double, double>> bounded[] = {
+        {"phi1_Nm", {m.friction.phi1_Nm[i], P::kFrictionMax_Nm}},
+        {"phi2_sprad", {m.friction.phi2_sprad[i], P::kFrictionSlopeMax_sprad}},
+        {"phi3_radps", {std::abs(m.friction.phi3_radps[i]), P::kFrictionShiftMax_radps}}};
+    for (const auto& [name, v] : bounded)
+      if (v.first > v.second)
+        fail(file, std::string("friction.") + name + "[" + std::to_string(i) + "] = " + fmt(v.first) +
+                       " exceeds the plausible " + fmt(v.second) + " (magnitude; docs/parameters.md)");
   }
 
   const YAML::Node caps = r.node(r.root(), "capsules", "");
@@ -146,7 +176,13 @@ void read_params(const ParamsReader& r, Model& m, const std::vector<std::string>
     spec.a_Link_m = r.vector<3>(r.node(c, "a_m", where + "."), where + ".a_m");
     spec.b_Link_m = r.vector<3>(r.node(c, "b_m", where + "."), where + ".b_m");
     spec.radius_m = r.scalar(r.node(c, "radius_m", where + "."), where + ".radius_m");
-    if (!(spec.radius_m > 0.0)) fail(file, where + ".radius_m = " + fmt(spec.radius_m) + " must be > 0");
+    if (!(spec.radius_m >= P::kCapsuleRadiusMin_m && spec.radius_m <= P::kCapsuleRadiusMax_m))
+      fail(file, where + ".radius_m = " + fmt(spec.radius_m) + " must lie in [" + fmt(P::kCapsuleRadiusMin_m) + ", " +
+                     fmt(P::kCapsuleRadiusMax_m) + "] m");
+    for (const auto& [key, p] : {std::pair<const char*, Eigen::Vector3d>{"a_m", spec.a_Link_m}, {"b_m", spec.b_Link_m}})
+      if (p.stableNorm() > P::kCapsuleEndMax_m)
+        fail(file, where + "." + key + " = [" + fmt(p.x()) + ", " + fmt(p.y()) + ", " + fmt(p.z()) + "] lies " + fmt(p.stableNorm()) +
+                       " m from its link's origin, more than the plausible " + fmt(P::kCapsuleEndMax_m) + " m");
   }
 }
 
@@ -178,8 +214,23 @@ bool Model::within_position_limits(const Vector7d& q_rad) const {
          (q_rad.array() <= limits.q_max_rad.array()).all();
 }
 
-Model load_model(const std::string& urdf_path, const std::string& params_path) {
-  const detail::UrdfChain chain = detail::read_urdf_chain(urdf_path);
+namespace {
+
+std::string read_params_file(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw std::runtime_error("parameter file '" + path + "' does not exist");
+  if (!std::filesystem::is_regular_file(path, ec)) throw std::runtime_error("parameter file '" + path + "' is not a regular file");
+  if (const auto bytes = std::filesystem::file_size(path); static_cast<double>(bytes) > RobotFileLimits::kFileMaxBytes)
+    fail(path, "the file has " + std::to_string(bytes) + " bytes, more than " + fmt(RobotFileLimits::kFileMaxBytes));
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in) fail(path, "cannot be read");
+  return text.str();
+}
+
+Model model_from(const detail::UrdfChain& chain, const std::string& urdf_path, const std::string& params_text,
+                 const std::string& params_path) {
   Model m;
   m.name = chain.robot_name;
 
@@ -196,27 +247,44 @@ Model load_model(const std::string& urdf_path, const std::string& params_path) {
     if (!(j.axis - Eigen::Vector3d::UnitZ()).isZero(1e-12))
       fail(urdf_path, "joint '" + j.name + "' axis = (" + fmt(j.axis.x()) + " " + fmt(j.axis.y()) + " " + fmt(j.axis.z()) +
                           "); dynzone requires joints about their child frame's z axis (0 0 1)");
+    using P = RobotFileLimits;
+    const Eigen::Vector3d offset = j.X_ParentChild.translation();
+    if (!offset.allFinite() || offset.stableNorm() > P::kJointOffsetMax_m)
+      fail(urdf_path, "joint '" + j.name + "' <origin xyz=\"" + fmt(offset.x()) + " " + fmt(offset.y()) + " " + fmt(offset.z()) +
+                          "\"> is more than the plausible " + fmt(P::kJointOffsetMax_m) + " m from its parent link");
     m.joints[i] = Joint{j.name, j.X_ParentChild.linear(), j.X_ParentChild.translation()};
     m.joints[i].classify_rotation();
 
     const detail::UrdfLink& l = chain.links[i + 1];
     if (!l.has_inertial) fail(urdf_path, "link '" + l.name + "' has no <inertial>");
-    if (!std::isfinite(l.mass) || !(l.mass > 0.0)) fail(urdf_path, "link '" + l.name + "' mass = " + fmt(l.mass) + " kg must be > 0");
+    if (!(l.mass >= P::kLinkMassMin_kg && l.mass <= P::kLinkMassMax_kg))
+      fail(urdf_path, "link '" + l.name + "' mass = " + fmt(l.mass) +
+                          " kg must lie in [" + fmt(P::kLinkMassMin_kg) + ", " + fmt(P::kLinkMassMax_kg) + "] kg");
     if (!l.I_inertial.allFinite()) fail(urdf_path, "link '" + l.name + "' inertia is not finite");
     check_inertia(urdf_path, l.name, l.I_inertial);
+    if (const double largest = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(l.I_inertial).eigenvalues().maxCoeff();
+        largest > P::kInertiaMax_kgm2)
+      fail(urdf_path, "link '" + l.name + "' inertia has a principal moment of " + fmt(largest) + " kg m^2, more than the plausible " +
+                          fmt(P::kInertiaMax_kgm2));
+    if (const Eigen::Vector3d c = l.X_LinkInertial.translation(); !c.allFinite() || c.stableNorm() > P::kComOffsetMax_m)
+      fail(urdf_path, "link '" + l.name + "' <inertial><origin xyz=\"" + fmt(c.x()) + " " + fmt(c.y()) + " " + fmt(c.z()) +
+                          "\"> puts the centre of mass more than the plausible " + fmt(P::kComOffsetMax_m) + " m from the link's origin");
     const Eigen::Matrix3d R = l.X_LinkInertial.linear();
     m.links[i] = LinkInertia{l.name, l.mass, l.X_LinkInertial.translation(), R * l.I_inertial * R.transpose()};
   }
   for (size_t k = kNumJoints; k < chain.joints.size(); ++k) {
     const detail::UrdfJoint& j = chain.joints[k];
     if (j.type != "fixed") fail(urdf_path, "joint '" + j.name + "' after joint 7 must be fixed, is " + j.type);
+    if (j.X_ParentChild.translation().stableNorm() > RobotFileLimits::kJointOffsetMax_m)
+      fail(urdf_path, "joint '" + j.name + "' <origin> is " + fmt(j.X_ParentChild.translation().stableNorm()) + " m from its parent link, more than the plausible " +
+                          fmt(RobotFileLimits::kJointOffsetMax_m) + " m");
     if (k == kNumJoints) m.X_Link7Flange = j.X_ParentChild;
     else m.X_Link7Flange = m.X_Link7Flange * j.X_ParentChild;
   }
 
   std::vector<std::string> link_names;
   for (const auto& l : chain.links) link_names.push_back(l.name);
-  const ParamsReader params(params_path);
+  const ParamsReader params(params_text, params_path);
   read_params(params, m, link_names);
 
   // The URDF carries position, velocity and effort limits too: they must agree with the parameter file.
@@ -234,6 +302,18 @@ Model load_model(const std::string& urdf_path, const std::string& params_path) {
                             params_path + "' (" + fmt(v.second) + ")");
   }
   return m;
+}
+
+}  // namespace
+
+Model load_model(const std::string& urdf_path, const std::string& params_path) {
+  const detail::UrdfChain chain = detail::read_urdf_chain(urdf_path);
+  return model_from(chain, urdf_path, read_params_file(params_path), params_path);
+}
+
+Model load_model_text(const std::string& urdf_text, const std::string& urdf_source, const std::string& params_text,
+                      const std::string& params_source) {
+  return model_from(detail::read_urdf_chain_text(urdf_text, urdf_source), urdf_source, params_text, params_source);
 }
 
 }  // namespace dynzone::robot

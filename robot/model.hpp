@@ -98,12 +98,45 @@ class Model {
   bool within_position_limits(const Vector7d& q_rad) const;
 };
 
+/// Physical plausibility limits on every number the robot files give, beyond finiteness and sign:
+/// values outside are typing errors or unit mix-ups (a radius in µm, gravity pointing up, an
+/// offset in mm read as m), never a real arm on a floor. docs/parameters.md ("Plausibility
+/// limits") gives the reason for each; load_model() refuses a file that breaks one, naming the
+/// file, the field and the value.
+struct RobotFileLimits {
+  static constexpr double kGravityMin_mps2 = 9.7;            ///< |gravity_mps2| lower bound.
+  static constexpr double kGravityMax_mps2 = 9.9;            ///< |gravity_mps2| upper bound.
+  static constexpr double kGravityMaxTilt_deg = 5.0;         ///< Angle between gravity and -z of the base.
+  static constexpr double kJointRangeMax_rad = 6.3;          ///< |q_min|, |q_max| (one turn each way).
+  static constexpr double kVelocityMax_radps = 10.0;         ///< qd_max.
+  static constexpr double kAccelerationMax_radps2 = 100.0;   ///< qdd_max.
+  static constexpr double kJerkMax_radps3 = 1e5;             ///< qddd_max.
+  static constexpr double kTorqueMax_Nm = 1000.0;            ///< tau_max.
+  static constexpr double kFrictionMax_Nm = 100.0;           ///< phi1.
+  static constexpr double kFrictionSlopeMax_sprad = 1000.0;  ///< phi2.
+  static constexpr double kFrictionShiftMax_radps = 10.0;    ///< |phi3|.
+  static constexpr double kCapsuleRadiusMin_m = 0.01;        ///< radius_m lower bound.
+  static constexpr double kCapsuleRadiusMax_m = 0.5;         ///< radius_m upper bound.
+  static constexpr double kCapsuleEndMax_m = 1.0;            ///< |a_m|, |b_m| in the link frame.
+  static constexpr double kJointOffsetMax_m = 1.0;           ///< |URDF joint origin xyz|.
+  static constexpr double kLinkMassMin_kg = 0.01;            ///< URDF link mass lower bound.
+  static constexpr double kLinkMassMax_kg = 100.0;           ///< URDF link mass upper bound.
+  static constexpr double kComOffsetMax_m = 1.0;             ///< |URDF inertial origin xyz|.
+  static constexpr double kInertiaMax_kgm2 = 10.0;           ///< Largest principal moment.
+  static constexpr double kFileMaxBytes = 16.0 * 1024 * 1024; ///< URDF and parameter file size.
+  static constexpr int kUrdfMaxDepth = 32;                   ///< XML element nesting (the Panda's is 4).
+};
+
 /// Loads the model from a URDF (kinematics and inertia; read with urdfdom) and a YAML parameter
 /// file (limits, friction, gravity, capsules). Validates everything: a missing or malformed file,
 /// a wrong number of joints, a non-positive mass, an inertia that is not symmetric positive
 /// definite (or violates the triangle inequality), limits out of order, a URDF limit that disagrees
-/// with the parameter file, or a capsule on an unknown link throws std::runtime_error whose message
-/// names the file, the element and the value.
+/// with the parameter file, a capsule on an unknown link, a key given twice, or a value outside
+/// RobotFileLimits throws std::runtime_error whose message names the file, the element and the value.
 Model load_model(const std::string& urdf_path, const std::string& params_path);
+
+/// load_model() from the two files' texts (the sources name them in messages), for fuzzing.
+Model load_model_text(const std::string& urdf_text, const std::string& urdf_source, const std::string& params_text,
+                      const std::string& params_source);
 
 }  // namespace dynzone::robot

@@ -37,7 +37,15 @@ struct UrdfChain {
   std::vector<UrdfLink> links;     ///< links[0] = root, links[k + 1] = child of joints[k].
 };
 
-/// Throws std::runtime_error naming the file when it is missing, not a URDF, or not a serial chain.
+/// Throws std::runtime_error naming the file when it is missing, larger than
+/// RobotFileLimits::kFileMaxBytes, not a URDF, or not a serial chain.
 UrdfChain read_urdf_chain(const std::string& path);
+
+/// The same from the text of a URDF (`path` names it in messages), so that it can be fuzzed.
+/// Before urdfdom parses it, one pass refuses elements nested deeper than
+/// RobotFileLimits::kUrdfMaxDepth (TinyXML recurses per level: 50,000 levels overflow the stack)
+/// and numeric attributes (mass, inertia, origin, axis, limit) that are not finite numbers
+/// (urdfdom would read "nan" as 0), naming the line and the text.
+UrdfChain read_urdf_chain_text(const std::string& text, const std::string& path);
 
 }  // namespace dynzone::robot::detail

@@ -5,9 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <tuple>
 
 namespace dynzone::robot {
 namespace {
@@ -156,7 +158,68 @@ TEST(Model, CapsuleOnUnknownLinkOrBadRadius) {
   const auto link = write_temp("caps_link.yaml", replace_once(read(kParams), "link: panda_link3", "link: panda_link9"));
   expect_load_error(kUrdf, link, {link, "capsules[1].link = 'panda_link9'"});
   const auto radius = write_temp("caps_radius.yaml", replace_once(read(kParams), "radius_m: 0.095", "radius_m: -0.09"));
-  expect_load_error(kUrdf, radius, {radius, "capsules[2].radius_m = -0.09", "must be > 0"});
+  expect_load_error(kUrdf, radius, {radius, "capsules[2].radius_m = -0.09", "must lie in [0.01, 0.5] m"});
+}
+
+// Issue #15: numbers that are finite and of the right sign but no real arm has.
+TEST(Model, ImplausibleParameterValues) {
+  const std::string params = read(kParams);
+  const std::vector<std::tuple<std::string, std::string, std::vector<std::string>>> cases = {
+      {"radius_m: 0.095", "radius_m: 1e-12", {"capsules[2].radius_m = 1e-12", "must lie in [0.01, 0.5] m"}},
+      {"gravity_mps2: [0.0, 0.0, -9.80665]", "gravity_mps2: [0.0, 0.0, 9.81]", {"gravity_mps2 = [0, 0, 9.81]", "must point down"}},
+      {"gravity_mps2: [0.0, 0.0, -9.80665]", "gravity_mps2: [0.0, 0.0, -98.1]", {"gravity_mps2 = [0, 0, -98.1]", "magnitude 98.1"}},
+      {"b_m: [0.0, 0.0, 0.207]", "b_m: [0.0, 0.0, 1e300]", {"capsules[3].b_m = [0, 0, 1e+300]", "plausible 1 m"}},
+      {"tau_max_Nm:      [ 87.0,", "tau_max_Nm:      [ 87000.0,", {"limits.tau_max_Nm[0] = 87000", "plausible 1000"}},
+      {"phi2_sprad: [5.1181,", "phi2_sprad: [1e9,", {"friction.phi2_sprad[0] = 1000000000", "plausible 1000"}},
+  };
+  int k = 0;
+  for (const auto& [from, to, fragments] : cases) {
+    const auto bad = write_temp("implausible_" + std::to_string(k++) + ".yaml", replace_once(params, from, to));
+    std::vector<std::string> expected = fragments;
+    expected.push_back(bad);
+    expect_load_error(kUrdf, bad, expected);
+  }
+}
+
+TEST(Model, DuplicateKeysAreRefused) {
+  // yaml-cpp would keep the first radius and ignore the second.
+  const auto bad = write_temp("duplicate.yaml", replace_once(read(kParams), "radius_m: 0.095", "radius_m: 0.095\n    radius_m: 1e-12"));
+  expect_load_error(kUrdf, bad, {bad, "duplicate key 'capsules[2].radius_m'", "line"});
+  const auto top = write_temp("duplicate_top.yaml", read(kParams) + "\ngravity_mps2: [0.0, 0.0, 9.81]\n");
+  expect_load_error(kUrdf, top, {top, "duplicate key 'gravity_mps2'"});
+}
+
+TEST(Model, ImplausibleUrdfValues) {
+  const std::string urdf = read(kUrdf);
+  const auto offset = write_temp("offset.urdf", replace_once(urdf, "<origin xyz=\"0 -0.316 0\"", "<origin xyz=\"0 -31.6 0\""));
+  expect_load_error(offset, kParams, {offset, "panda_joint3", "0 -31.6 0", "plausible 1 m"});
+  const auto tiny = write_temp("tiny_mass.urdf", replace_once(urdf, "<mass value=\"3.228604\"/>", "<mass value=\"1e-300\"/>"));
+  expect_load_error(tiny, kParams, {tiny, "panda_link3", "mass = 1e-300 kg", "[0.01, 100] kg"});
+  // urdfdom reads "nan" as 0 (after printing an error); the loader names the text instead.
+  const auto nan = write_temp("nan_mass.urdf", replace_once(urdf, "<mass value=\"3.228604\"/>", "<mass value=\"nan\"/>"));
+  expect_load_error(nan, kParams, {nan, "<mass value=\"nan\">", "not a list of finite numbers", "line"});
+}
+
+TEST(Model, DeeplyNestedUrdfIsRefusedBeforeParsing) {
+  std::string deep = "<robot name=\"deep\">";
+  for (int i = 0; i < 50000; ++i) deep += "<a>";
+  for (int i = 0; i < 50000; ++i) deep += "</a>";
+  deep += "</robot>";
+  const auto bad = write_temp("deep.urdf", deep);
+  const auto start = std::chrono::steady_clock::now();
+  expect_load_error(bad, kParams, {bad, "nested more than 32 deep"});
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(1));
+}
+
+TEST(Model, ADeviceOrADirectoryIsNamed) {
+  expect_load_error("/dev/zero", kParams, {"URDF file '/dev/zero' is not a regular file"});
+  expect_load_error(kUrdf, "/tmp", {"parameter file '/tmp' is not a regular file"});
+}
+
+TEST(Model, LoadsFromText) {
+  const Model m = load_model_text(read(kUrdf), "panda.urdf", read(kParams), "panda_params.yaml");
+  EXPECT_NEAR(m.total_mass_kg(), 16.062, 1e-3);
+  EXPECT_THROW((void)load_model_text("<robot", "x.urdf", read(kParams), "p.yaml"), std::runtime_error);
 }
 
 TEST(Model, PositionLimitCheck) {
