@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -47,8 +48,14 @@ WaypointTrajectory::WaypointTrajectory(std::vector<Vector7d> waypoints, double t
   if (waypoints_.size() < 2)
     throw std::invalid_argument("a way-point task needs a start and at least one way point (has " +
                                 std::to_string(waypoints_.size()) + ")");
-  if (!(t_wp_s > 0.0) || !std::isfinite(t_wp_s))
-    throw std::invalid_argument("t_wp_s = " + std::to_string(t_wp_s) + " must be > 0");
+  if (!(t_wp_s >= kMinSegmentTime_s && t_wp_s <= kMaxSegmentTime_s)) {
+    std::ostringstream text;
+    text << "t_wp_s = " << t_wp_s << " s must lie in [" << kMinSegmentTime_s << ", " << kMaxSegmentTime_s << "] s";
+    throw std::invalid_argument(text.str());
+  }
+  if (waypoints_.size() > static_cast<size_t>(kMaxWaypoints) + 1)
+    throw std::invalid_argument("a way-point task of " + std::to_string(waypoints_.size() - 1) + " way points has more than " +
+                                std::to_string(kMaxWaypoints));
   for (size_t k = 0; k < waypoints_.size(); ++k)
     if (!waypoints_[k].allFinite()) throw std::invalid_argument("way point " + std::to_string(k) + " is not finite");
   for (size_t k = 0; k + 1 < waypoints_.size(); ++k) {
@@ -60,9 +67,11 @@ WaypointTrajectory::WaypointTrajectory(std::vector<Vector7d> waypoints, double t
 }
 
 int WaypointTrajectory::target_waypoint(double t_s) const {
-  const int n = static_cast<int>(segments_.size());
-  const int k = static_cast<int>(std::floor(std::max(t_s, 0.0) / t_wp_s_));
-  return std::min(k, n - 1) + 1;
+  // Clamped as a double before the cast, which would be undefined for t / t_wp beyond int's range
+  // (and for NaN, which fmax maps to 0).
+  const double n = static_cast<double>(segments_.size());
+  const double k = std::clamp(std::floor(std::fmax(t_s, 0.0) / t_wp_s_), 0.0, n - 1.0);
+  return static_cast<int>(k) + 1;
 }
 
 JointState WaypointTrajectory::at(double t_s) const {

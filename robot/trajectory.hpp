@@ -45,10 +45,20 @@ inline constexpr double kQuinticPeakAccelerationFactor = 5.773502691896258;   //
 inline constexpr double kQuinticPeakJerkFactor = 60.0;
 
 /// The nominal task (paper §4.3): way points joined by rest-to-rest quintics of t_wp each.
+/// Whether the arm can follow it (velocity, torque, floor) is checked by the scenario reader
+/// (app/scenario.hpp) and `dynzone task check`, which know the model.
 class WaypointTrajectory {
  public:
+  /// Shortest and longest segment time accepted [s]: below 1 ms no real joint moves any distance
+  /// (and t / t_wp would overflow an index), above a day it is a typing error.
+  static constexpr double kMinSegmentTime_s = 1e-3;
+  static constexpr double kMaxSegmentTime_s = 86400.0;
+  /// Most way points in one task (docs/parameters.md): 10,000 segments of 2 s are 5.5 h of motion.
+  static constexpr int kMaxWaypoints = 10000;
+
   /// waypoints[0] is the start configuration. Throws std::invalid_argument for fewer than two
-  /// way points, a non-positive segment time or a non-finite way point.
+  /// way points or more than kMaxWaypoints, a segment time outside [kMinSegmentTime_s,
+  /// kMaxSegmentTime_s] or a non-finite way point.
   WaypointTrajectory(std::vector<Vector7d> waypoints, double t_wp_s);
 
   JointState at(double t_s) const;

@@ -3,6 +3,10 @@
 # Source: doi 10.1007/s00170-022-09781-1, CC BY 4.0.
 name: table1
 t_wp_s: 2.0
+# With our capsules the first segment takes the wrist-hand capsule 0.136 m below z = 0 of the base,
+# so the paper's robot stood higher than its floor (docs/parameters.md, "Robot capsules"): a
+# 0.15 m pedestal. Only the feasibility check uses it.
+floor_z_m: -0.15
 waypoints_rad:
   - [ 0.469, -0.619, -2.637, -2.721,  1.101,  3.440, -2.208]
   - [ 2.788,  1.602, -2.541, -2.080,  0.014,  0.817,  0.103]

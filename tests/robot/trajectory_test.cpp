@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 namespace dynzone::robot {
 namespace {
 
@@ -92,6 +95,32 @@ TEST(WaypointTrajectory, PassesThroughItsWayPointsAtRest) {
   EXPECT_EQ(task.target_waypoint(99.0), 5);
   EXPECT_THROW(WaypointTrajectory({wp[0]}, 2.0), std::invalid_argument);
   EXPECT_THROW(WaypointTrajectory(wp, 0.0), std::invalid_argument);
+}
+
+// Issue #15: t_wp_s = 1e-300 made t / t_wp overflow the index cast (SIGSEGV in sim, replay, live).
+TEST(WaypointTrajectory, RefusesImplausibleSegmentTimesAndClampsItsIndex) {
+  std::vector<Vector7d> wp(3, Vector7d::Zero());
+  wp[1][0] = 0.5;
+  for (const double t_wp_s : {1e-300, 1e-4, 1e5, std::numeric_limits<double>::infinity(), std::nan("")}) {
+    try {
+      const WaypointTrajectory task(wp, t_wp_s);
+      ADD_FAILURE() << "t_wp_s = " << t_wp_s << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("t_wp_s = "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("must lie in [0.001, 86400] s"), std::string::npos) << e.what();
+    }
+  }
+  const WaypointTrajectory task(wp, WaypointTrajectory::kMinSegmentTime_s);
+  for (const double t_s : {-1e300, 0.0, 1e300, std::numeric_limits<double>::infinity(), std::nan("")}) {
+    const int k = task.target_waypoint(t_s);
+    EXPECT_TRUE(k == 1 || k == 2) << t_s;
+    if (!std::isnan(t_s)) {
+      EXPECT_TRUE(task.at(t_s).q_rad.allFinite()) << t_s;
+    }
+  }
+  EXPECT_EQ(task.target_waypoint(1e300), 2);
+  std::vector<Vector7d> many(static_cast<size_t>(WaypointTrajectory::kMaxWaypoints) + 2, Vector7d::Zero());
+  EXPECT_THROW(WaypointTrajectory(many, 2.0), std::invalid_argument);
 }
 
 TEST(RestartTrajectory, BringsOneJointExactlyToItsBindingLimit) {
