@@ -62,19 +62,35 @@ void CameraCalibration::validate(const std::string& source) const {
          " (tolerance " + number_text(kRotationTolerance) + ")");
   }
   if (R.determinant() < 0.0) fail("X_BaseCamera.rotation has determinant " + number_text(R.determinant()) + " (a reflection, not a rotation)");
+  const Eigen::Vector3d t = X_BaseCamera.translation();
+  if (t.stableNorm() > kMaxCameraDistance_m) {
+    fail("X_BaseCamera.translation_m = [" + number_text(t.x()) + ", " + number_text(t.y()) + ", " + number_text(t.z()) +
+         "] puts the camera " + number_text(t.stableNorm()) + " m from the robot base, more than the plausible " +
+         number_text(kMaxCameraDistance_m) + " m");
+  }
   try {
     intrinsics.validate(source + ": intrinsics");
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(e.what());
   }
-  if (!(std::isfinite(uncertainty.sigma_translation_m) && uncertainty.sigma_translation_m >= 0.0)) {
-    fail("expected_error.sigma_translation_m = " + number_text(uncertainty.sigma_translation_m) + " must be >= 0");
+  if (!(std::isfinite(uncertainty.sigma_translation_m) && uncertainty.sigma_translation_m >= 0.0 &&
+        uncertainty.sigma_translation_m <= kMaxPositionError_m)) {
+    fail("expected_error.sigma_translation_m = " + number_text(uncertainty.sigma_translation_m) + " must lie in [0, " +
+         number_text(kMaxPositionError_m) + "] m");
   }
-  if (!(std::isfinite(uncertainty.sigma_rotation_rad) && uncertainty.sigma_rotation_rad >= 0.0)) {
-    fail("expected_error.sigma_rotation_deg = " + number_text(to_deg(uncertainty.sigma_rotation_rad)) + " must be >= 0");
+  if (!(std::isfinite(uncertainty.sigma_rotation_rad) && uncertainty.sigma_rotation_rad >= 0.0 &&
+        to_deg(uncertainty.sigma_rotation_rad) <= kMaxRotationSigma_deg)) {
+    fail("expected_error.sigma_rotation_deg = " + number_text(to_deg(uncertainty.sigma_rotation_rad)) + " must lie in [0, " +
+         number_text(kMaxRotationSigma_deg) + "] deg");
   }
-  if (!(std::isfinite(workspace_distance_m) && workspace_distance_m > 0.0)) {
-    fail("expected_error.workspace_distance_m = " + number_text(workspace_distance_m) + " must be > 0");
+  if (!(std::isfinite(workspace_distance_m) && workspace_distance_m > 0.0 &&
+        workspace_distance_m <= kMaxCameraDistance_m + kWorkspaceRadius_m)) {
+    fail("expected_error.workspace_distance_m = " + number_text(workspace_distance_m) + " must lie in (0, " +
+         number_text(kMaxCameraDistance_m + kWorkspaceRadius_m) + "] m");
+  }
+  if (expected_position_error_m > kMaxPositionError_m) {
+    fail("expected_error.position_error_m = " + number_text(expected_position_error_m) + " m exceeds the plausible " +
+         number_text(kMaxPositionError_m) + " m (recalibrate)");
   }
   // The stated error may be raised by hand (more conservative) but never below what the sigmas imply.
   const double bound_m = uncertainty.position_error_bound_m(workspace_distance_m);

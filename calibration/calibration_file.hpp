@@ -12,7 +12,8 @@
 //   expected_error: {position_error_m, workspace_distance_m, sigma_translation_m, sigma_rotation_deg}
 //   provenance: {method, views, date_utc, details}
 // Reading is strict: an unknown or missing key, a wrong type, a rotation that is not orthonormal
-// with determinant +1 (tolerance 1e-6), or a negative error is an error naming the file and key.
+// with determinant +1 (tolerance 1e-6), a key given twice, a negative error, or a value beyond the
+// plausibility limits below is an error naming the file, the key and the value.
 
 #include <Eigen/Geometry>
 
@@ -27,6 +28,16 @@ namespace dynzone::calibration {
 /// base, metres. The default workspace distance is the camera's distance to the base plus r_ws: the
 /// farthest workspace point the camera must locate.
 inline constexpr double kWorkspaceRadius_m = 0.855;
+
+/// Plausibility limits of a calibration file (docs/parameters.md, "Plausibility limits"): a camera
+/// farther than this from the base cannot resolve a person to centimetres, and SkeletonLimits
+/// refuses keypoints beyond 20 m of the camera anyway.
+inline constexpr double kMaxCameraDistance_m = 10.0;
+/// Largest expected_error.position_error_m and sigma_translation_m: an error of a metre added to ξ
+/// makes every zone a room; such a calibration must be redone, not used.
+inline constexpr double kMaxPositionError_m = 1.0;
+/// Largest expected_error.sigma_rotation_deg.
+inline constexpr double kMaxRotationSigma_deg = 10.0;
 
 /// One-sigma uncertainty of an estimated X_BaseCamera, as 3D RMS values (sqrt of the covariance trace).
 /// Rotation errors are about axes through the camera centre, expressed in the base frame.
@@ -58,7 +69,8 @@ struct CameraCalibration {
   CalibrationProvenance provenance;
 
   /// Throws std::invalid_argument naming `source` and the field: rotation not orthonormal or det != +1,
-  /// non-finite values, negative errors, non-positive distance, invalid intrinsics.
+  /// non-finite values, negative errors, non-positive distance, invalid intrinsics, a camera farther
+  /// than kMaxCameraDistance_m, errors beyond kMaxPositionError_m / kMaxRotationSigma_deg.
   void validate(const std::string& source) const;
 };
 

@@ -11,6 +11,14 @@
 
 namespace dynzone::calibration {
 
+/// Plausibility limits of intrinsics read from files (docs/parameters.md, "Plausibility limits"):
+/// the largest image side of any camera we support (16K), a focal length of at most 100 image
+/// sides (a 0.6 deg field of view, narrower than any tracking lens), and a distortion coefficient
+/// within +-1000 (OpenCV's fits of real fisheye lenses stay within a few hundred).
+inline constexpr int kMaxImageSide_px = 16384;
+inline constexpr double kMaxFocalLengthPerSide = 100.0;
+inline constexpr double kMaxDistortion = 1000.0;
+
 /// Intrinsics of one camera at one image size. A value type; cheap to copy; thread-safe to read.
 struct CameraIntrinsics {
   int width_px = 0;   ///< Image width the intrinsics belong to.
@@ -27,8 +35,8 @@ struct CameraIntrinsics {
   Eigen::Vector2d project_px(const Eigen::Vector3d& p_Camera) const;
 
   /// Throws std::invalid_argument naming `source` and the field when the size is not positive,
-  /// a focal length is not positive, the principal point lies outside the image, or a value is
-  /// not finite.
+  /// a focal length is not positive, the principal point lies outside the image, a value is
+  /// not finite, or one exceeds the plausibility limits above.
   void validate(const std::string& source) const;
 };
 

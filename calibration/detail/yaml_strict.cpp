@@ -1,5 +1,7 @@
 #include "calibration/detail/yaml_strict.hpp"
 
+#include "robot/yaml_unique_keys.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -17,6 +19,12 @@ std::string where(const YAML::Node& node) {
 }  // namespace
 
 std::string read_text_file(const std::filesystem::path& path, const std::string& what) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw std::runtime_error("cannot read " + what + " '" + path.string() + "': not a regular file");
+  if (const std::uintmax_t bytes = std::filesystem::file_size(path, ec); !ec && bytes > kMaxTextFileBytes)
+    throw std::runtime_error("cannot read " + what + " '" + path.string() + "': " + std::to_string(bytes) + " bytes, more than " +
+                             std::to_string(kMaxTextFileBytes));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read " + what + " '" + path.string() + "' (missing or unreadable)");
   std::ostringstream text;
@@ -32,12 +40,15 @@ void write_text_file(const std::filesystem::path& path, const std::string& text,
 }
 
 YAML::Node parse_yaml(const std::string& text, const std::string& source) {
+  YAML::Node root;
   try {
-    return YAML::Load(text);
+    root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     throw std::runtime_error(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
                              ": YAML syntax error: " + e.msg);
   }
+  robot::detail::reject_duplicate_keys(root, source);
+  return root;
 }
 
 StrictMap::StrictMap(const YAML::Node& node, std::string source, std::string prefix)

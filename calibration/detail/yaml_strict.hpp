@@ -5,6 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <set>
 #include <string>
@@ -12,13 +13,18 @@
 
 namespace dynzone::calibration::detail {
 
-/// The whole file as text; throws std::runtime_error "cannot read WHAT 'PATH'" when it cannot be opened.
+/// Largest calibration or camera_info file read [bytes]; they are a few kilobytes.
+inline constexpr std::uintmax_t kMaxTextFileBytes = 1u << 20;
+
+/// The whole file as text; throws std::runtime_error "cannot read WHAT 'PATH'" when it cannot be
+/// opened, is not a regular file (a directory, /dev/zero) or is larger than kMaxTextFileBytes.
 std::string read_text_file(const std::filesystem::path& path, const std::string& what);
 
 /// Writes text to a file (replacing it); throws naming the file when it cannot be written.
 void write_text_file(const std::filesystem::path& path, const std::string& text, const std::string& what);
 
-/// Parses YAML text; a syntax error becomes std::runtime_error "SOURCE:LINE:COLUMN: message".
+/// Parses YAML text; a syntax error becomes std::runtime_error "SOURCE:LINE:COLUMN: message", a
+/// key repeated in one map "SOURCE: duplicate key 'a.b' (line N)".
 YAML::Node parse_yaml(const std::string& text, const std::string& source);
 
 /// A YAML map read key by key. Call finish() after reading to reject keys nobody asked for.

@@ -94,15 +94,39 @@ TEST_F(BadCalibrationFile, KeysAndValues) {
   expect_error("  fx_px:", "  focal_px: 1\n  fx_px:", "cal.yaml: intrinsics.focal_px: unknown key");
   expect_error("  views: 15\n", "", "cal.yaml: provenance.views: missing key");
   expect_error("translation_m: [", "translation_m: [9, ", "cal.yaml: X_BaseCamera.translation_m has 4 values, expected 3");
-  expect_error("workspace_distance_m: 2.5", "workspace_distance_m: -1", "expected_error.workspace_distance_m = -1 must be > 0");
+  expect_error("workspace_distance_m: 2.5", "workspace_distance_m: -1", "expected_error.workspace_distance_m = -1 must lie in (0, 10.855] m");
   expect_error("position_error_m: ", "position_error_m: 0.0001 #", "must be >= 3 (sigma_translation_m + workspace_distance_m * sigma_rotation)");
-  expect_error("sigma_translation_m: ", "sigma_translation_m: -0.1 #", "sigma_translation_m = -0.1 must be >= 0");
+  expect_error("sigma_translation_m: ", "sigma_translation_m: -0.1 #", "sigma_translation_m = -0.1 must lie in [0, 1] m");
   expect_error("fx_px: ", "fx_px: nope #", "cal.yaml: intrinsics.fx_px = 'nope' is not a finite number");
   expect_error("distortion_model: plumb_bob", "distortion_model: fisheye", "intrinsics.distortion_model = 'fisheye' is not supported");
   expect_error("X_BaseCamera:", "X_BaseCamera: 3\nunused:", "cal.yaml: X_BaseCamera must be a map of keys");
   const std::string message = error_of([] { parse_calibration("format: [", "cal.yaml"); });
   EXPECT_NE(message.find("cal.yaml:1:"), std::string::npos) << message;
   EXPECT_NE(error_of([] { read_calibration_file("/nonexistent/cal.yaml"); }).find("'/nonexistent/cal.yaml'"), std::string::npos);
+}
+
+// Issue #15: a translation of 1e300 or 1000 m passed `calibrate show` and gave a replay with NaN distances.
+TEST_F(BadCalibrationFile, ImplausibleValues) {
+  const std::size_t at = text_.find("translation_m: [");
+  const std::string translation = text_.substr(at, text_.find(']', at) + 1 - at);
+  expect_error(translation, "translation_m: [1e300, 0, 1]", "cal.yaml: X_BaseCamera.translation_m = [1e+300, 0, 1] puts the camera 1e+300 m");
+  expect_error(translation, "translation_m: [1000, 0, 1]", "puts the camera 1000.0005 m from the robot base, more than the plausible 10 m");
+  expect_error("fx_px: ", "fx_px: 1e300 #", "cal.yaml: intrinsics: fx = 1e+300 must lie in (0, ");
+  expect_error("image_width_px: 1280", "image_width_px: 1000000", "image_width = 1000000 must lie in [1, 16384]");
+  expect_error("sigma_rotation_deg: ", "sigma_rotation_deg: 45 #", "sigma_rotation_deg = 45 must lie in [0, 10] deg");
+  expect_error("position_error_m: ", "position_error_m: 5 #", "expected_error.position_error_m = 5 m exceeds the plausible 1 m");
+}
+
+TEST_F(BadCalibrationFile, DuplicateKeys) {
+  expect_error("  translation_m:", "  translation_m: [1000, 0, 0]\n  translation_m:", "cal.yaml: duplicate key 'X_BaseCamera.translation_m' (line");
+  expect_error("version: 1", "version: 1\nversion: 1", "cal.yaml: duplicate key 'version'");
+}
+
+TEST(CalibrationFile, ADirectoryOrDeviceIsNamed) {
+  const auto dir = std::filesystem::path(DYNZONE_BINARY_DIR) / "calibration_test_tmp";
+  std::filesystem::create_directories(dir);
+  EXPECT_NE(error_of([&] { read_calibration_file(dir); }).find("'" + dir.string() + "': not a regular file"), std::string::npos);
+  EXPECT_NE(error_of([] { read_calibration_file("/dev/zero"); }).find("'/dev/zero': not a regular file"), std::string::npos);
 }
 
 TEST(CalibrationFile, ARaisedErrorIsAccepted) {

@@ -162,6 +162,24 @@ provenance: {method: target, views: 1, date_utc: "2024-01-01T00:00:00Z", details
   EXPECT_NE(r.err.find((dir / "bad.yaml").string() + ": X_BaseCamera.rotation is not orthonormal"), std::string::npos) << r.err;
 }
 
+TEST(CalibrateShow, AnImplausibleTranslationIsRefused) {
+  const fs::path dir = fresh_dir("cmd_show_far");
+  std::ofstream(dir / "far.yaml") << R"(format: dynzone-camera-calibration
+version: 1
+X_BaseCamera:
+  rotation: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+  translation_m: [1e300, 0, 1]
+intrinsics: {image_width_px: 640, image_height_px: 480, fx_px: 600, fy_px: 600, cx_px: 320, cy_px: 240,
+             distortion_model: plumb_bob, distortion_coefficients: [0, 0, 0, 0, 0]}
+expected_error: {position_error_m: 0.01, workspace_distance_m: 2, sigma_translation_m: 0.001, sigma_rotation_deg: 0.01}
+provenance: {method: target, views: 1, date_utc: "2024-01-01T00:00:00Z", details: ""}
+)";
+  const CommandResult r = dynzone({"calibrate", "show", (dir / "far.yaml").string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("dynzone: error: " + (dir / "far.yaml").string() + ": X_BaseCamera.translation_m = [1e+300, 0, 1]"), std::string::npos)
+      << r.err;
+}
+
 }  // namespace
 }  // namespace dynzone::app
 

@@ -209,6 +209,12 @@ TEST(CameraInfoFile, StrictErrorsNameFileAndKey) {
   expect_error(std::string(good).replace(good.find("320"), 3, "900"), "c.yaml: cx = 900 must lie inside the image width");
   expect_error("image_width: [640\n", "c.yaml:");
   EXPECT_NE(error_of([] { read_camera_info_file("/nonexistent/camera.yaml"); }).find("'/nonexistent/camera.yaml'"), std::string::npos);
+  // Issue #15: repeated keys (yaml-cpp keeps the first), implausible values, a device as the file.
+  expect_error(good + "image_width: 64\n", "c.yaml: duplicate key 'image_width' (line 6)");
+  expect_error(std::string(good).replace(good.find("500, 0, 320"), 3, "5e9"), "c.yaml: fx = 5000000000 must lie in (0, 64000");
+  expect_error(std::string(good).replace(good.find("[0, 0, 0, 0, 0]"), 15, "[1e300, 0, 0, 0, 0]"),
+               "distortion_coefficients[0] = 1e+300 must be finite and within +-1000");
+  EXPECT_NE(error_of([] { read_camera_info_file("/dev/zero"); }).find("'/dev/zero': not a regular file"), std::string::npos);
 }
 
 }  // namespace
