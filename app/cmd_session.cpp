@@ -18,6 +18,7 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 
 namespace dynzone::app {
 namespace {
@@ -107,12 +108,16 @@ void run_from_bvh(const FromBvhOptions& o) {
   // Written next to the target and renamed at the end, so a failure never leaves half a session
   // under the requested name.
   const std::string partial = o.out_path + ".partial";
-  {
+  try {
     perception::LogWriter log(partial);
     for (const perception::SkeletonList& l : lists) log.write(l.utime_us, o.channel, perception::encode_skeleton_list(l));
     log.close();
+    std::filesystem::rename(partial, o.out_path);
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(partial, ignored);
+    throw;
   }
-  std::filesystem::rename(partial, o.out_path);
 
   std::printf("bvh        %s: %zu joints + %zu End Sites, %d frames at %.0f Hz (%.3f s); %d trailing duplicate frame%s trimmed\n",
               o.bvh_path.c_str(), bvh.joints.size() - end_sites, end_sites, frames_in_file, 1.0 / bvh.frame_time_s,
@@ -125,6 +130,27 @@ void run_from_bvh(const FromBvhOptions& o) {
   print_walk_summary(lists);
 }
 
+// A channel name as text a terminal shows faithfully: printable ASCII as it is, every other byte
+// (NUL, 0xff, escape sequences) as \xNN.
+std::string escaped(std::string_view name) {
+  std::string out;
+  for (const char c : name) {
+    const auto b = static_cast<unsigned char>(c);
+    if (b >= 0x20 && b < 0x7f && c != '\\') {
+      out += c;
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", b);
+      out += hex;
+    }
+  }
+  return out;
+}
+
+// Log times replay can use: after 1970 (LCM stamps µs since the epoch; from-bvh starts at 0) and
+// before 2200, so that differences of two never overflow.
+constexpr std::int64_t kLatestLogTime_us = 7'258'118'400'000'000;
+
 void run_info(const std::string& path, const std::string& channel) {
   const std::vector<std::uint8_t> bytes = perception::read_file_bytes(path);
   std::map<std::string, std::int64_t> per_channel;
@@ -136,12 +162,30 @@ void run_info(const std::string& path, const std::string& channel) {
   const perception::SkeletonSession s = perception::load_skeleton_session(bytes, channel, limits);
   const perception::SessionLoadStats& st = s.stats;
   std::printf("session    %s: %zu bytes, %lld events\n", path.c_str(), bytes.size(), static_cast<long long>(st.log.events));
-  for (const auto& [name, n] : per_channel) std::printf("channel    %-24s %lld events\n", name.c_str(), static_cast<long long>(n));
-  if (!s.skeletons.empty()) {
+  for (const auto& [name, n] : per_channel)
+    std::printf("channel    %-24s %lld events\n", escaped(name).c_str(), static_cast<long long>(n));
+  // What replay refuses (sim/recorded_human.cpp) is an error here too: no valid list, or log times
+  // that go back or lie outside [1970, 2200).
+  std::string refused;
+  for (std::size_t i = 0; i < s.skeletons.size() && refused.empty(); ++i) {
+    const std::int64_t t_us = s.skeletons[i].log_utime_us;
+    if (t_us < 0 || t_us >= kLatestLogTime_us)
+      refused = "skeleton list " + std::to_string(i) + " has log time " + std::to_string(t_us) + " us, outside [0, " +
+                std::to_string(kLatestLogTime_us) + ") (1970 to 2200)";
+    else if (i > 0 && t_us < s.skeletons[i - 1].log_utime_us)
+      refused = "skeleton list " + std::to_string(i) + ": log time goes back by " +
+                std::to_string(static_cast<double>(s.skeletons[i - 1].log_utime_us - t_us) * 1e-6) + " s";
+  }
+  if (!s.skeletons.empty() && refused.empty()) {
     const double span_s = static_cast<double>(s.skeletons.back().log_utime_us - s.skeletons.front().log_utime_us) * 1e-6;
-    std::printf("skeletons  %zu valid lists on %s over %.3f s\n", s.skeletons.size(), channel.c_str(), span_s);
-  } else {
-    std::printf("skeletons  no valid list on %s\n", channel.c_str());
+    std::printf("skeletons  %zu valid lists on %s over %.3f s\n", s.skeletons.size(), escaped(channel).c_str(), span_s);
+  } else if (s.skeletons.empty()) {
+    std::printf("skeletons  no valid list on %s\n", escaped(channel).c_str());
+    refused = "no valid skeleton list on channel " + escaped(channel) + (bytes.empty() ? " (the file is empty)" : "");
+  }
+  if (!refused.empty()) {
+    const std::string& first = st.log.first_problem.empty() ? st.first_problem : st.log.first_problem;
+    throw std::runtime_error(path + ": replay would refuse this session: " + refused + (first.empty() ? "" : "; first problem: " + first));
   }
   if (st.clean()) return;
   std::printf("problems   %lld corrupt regions (%lld bytes skipped)%s, %lld unknown fingerprints, %lld undecodable, %lld rejected",

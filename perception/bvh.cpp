@@ -7,6 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <numbers>
+#include <sstream>
 #include <unordered_set>
 
 namespace dynzone::perception {
@@ -101,6 +102,12 @@ Eigen::Vector3d read_offset(Lexer& lex, const std::string& joint) {
   lex.expect("OFFSET");
   Eigen::Vector3d p;
   for (int i = 0; i < 3; ++i) p[i] = lex.number("OFFSET of '" + joint + "'");
+  if (p.stableNorm() > kBvhMaxOffset) {
+    std::ostringstream text;
+    text << "OFFSET of '" << joint << "' (" << p.x() << " " << p.y() << " " << p.z() << ") is longer than the plausible " << kBvhMaxOffset
+         << " units";
+    lex.fail(lex.token_line(), text.str());
+  }
   return p;
 }
 
@@ -177,7 +184,11 @@ void parse_motion(Lexer& lex, Bvh& bvh) {
   lex.expect("Frame");
   lex.expect("Time:");
   bvh.frame_time_s = lex.number("Frame Time:");
-  if (bvh.frame_time_s <= 0.0) lex.fail(lex.token_line(), "Frame Time: " + std::to_string(bvh.frame_time_s) + " must be > 0");
+  if (!(bvh.frame_time_s > 0.0 && bvh.frame_time_s <= kBvhMaxFrameTime_s)) {
+    std::ostringstream text;
+    text << "Frame Time: " << bvh.frame_time_s << " s must lie in (0, " << kBvhMaxFrameTime_s << "] s";
+    lex.fail(lex.token_line(), text.str());
+  }
 
   std::string_view line;
   lex.next_line(line);  // rest of the "Frame Time:" line
@@ -199,6 +210,9 @@ void parse_motion(Lexer& lex, Bvh& bvh) {
       if (count >= bvh.num_channels)
         lex.fail(at, "frame " + std::to_string(frames + 1) + " has more than the " + std::to_string(bvh.num_channels) + " values the hierarchy declares");
       bvh.values.push_back(lex.parse_number(line.substr(p, e - p), at, "value " + std::to_string(count + 1) + " of frame " + std::to_string(frames + 1)));
+      if (std::abs(bvh.values.back()) > kBvhMaxChannelValue)
+        lex.fail(at, "value " + std::to_string(count + 1) + " of frame " + std::to_string(frames + 1) + " '" + std::string(line.substr(p, e - p)) +
+                         "' exceeds the plausible " + std::to_string(static_cast<long long>(kBvhMaxChannelValue)));
       ++count;
       p = e;
     }

@@ -40,6 +40,14 @@ struct BvhJoint {
   int line = 0;                      ///< Line of its ROOT / JOINT / End Site keyword.
 };
 
+/// Plausibility limits of the parser (docs/parameters.md, "Plausibility limits"), in the file's
+/// own units: an OFFSET longer than 10^4 units (100 m in centimetres) or a channel value beyond
+/// 10^6 (10 km, or 2,800 turns) is corrupt data; a Frame Time above 1 s is not motion capture (and
+/// 1000 s per frame asked for gigabytes of skeleton lists).
+inline constexpr double kBvhMaxOffset = 1e4;
+inline constexpr double kBvhMaxChannelValue = 1e6;
+inline constexpr double kBvhMaxFrameTime_s = 1.0;
+
 /// A parsed BVH file.
 struct Bvh {
   std::vector<BvhJoint> joints;  ///< File order: every parent precedes its children.
@@ -57,7 +65,8 @@ struct Bvh {
   [[nodiscard]] double duration_s() const { return num_frames > 1 ? (num_frames - 1) * frame_time_s : 0.0; }
 };
 
-/// Parses BVH text. `source` names the input in error messages (usually the file path).
+/// Parses BVH text. `source` names the input in error messages (usually the file path); a value
+/// beyond the limits above is an error naming the line, the joint or frame, and the value.
 [[nodiscard]] Bvh parse_bvh(std::string_view text, std::string_view source);
 
 /// Reads and parses a file; errors name the path.

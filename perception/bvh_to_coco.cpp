@@ -1,6 +1,9 @@
 #include "perception/bvh_to_coco.hpp"
 
+#include "perception/skeleton_check.hpp"
+
 #include <cmath>
+#include <sstream>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -66,9 +69,13 @@ void BvhSessionParams::validate() const {
   require_range(latency_s, 0.0, 10.0, "latency_s", false);
   require_range(noise_sigma_m, 0.0, 1.0, "noise_sigma_m", false);
   require_range(unit_m, 0.0, 1e3, "unit_m", true);
-  if (!std::isfinite(place.x_m) || !std::isfinite(place.y_m) || !std::isfinite(place.yaw_rad))
-    throw std::invalid_argument("placement (" + std::to_string(place.x_m) + ", " + std::to_string(place.y_m) + ", " +
-                                std::to_string(place.yaw_rad) + ") must be finite");
+  const double reach_m = SkeletonLimits{}.max_abs_coordinate_m;
+  if (!(std::abs(place.x_m) <= reach_m && std::abs(place.y_m) <= reach_m && std::abs(place.yaw_rad) <= 2.0 * std::numbers::pi)) {
+    std::ostringstream text;
+    text << "placement (" << place.x_m << ", " << place.y_m << ", " << place.yaw_rad << ") must have |x_m|, |y_m| <= " << reach_m
+         << " m and |yaw_rad| <= 2 pi";
+    throw std::invalid_argument(text.str());
+  }
   if (std::abs(mapping.forward_W.norm() - 1.0) > 1e-9 || std::abs(mapping.left_W.norm() - 1.0) > 1e-9 ||
       std::abs(mapping.forward_W.dot(mapping.left_W)) > 1e-9)
     throw std::invalid_argument("mapping.forward_W and mapping.left_W must be orthonormal");
@@ -114,6 +121,11 @@ std::vector<SkeletonList> bvh_to_skeletons(const Bvh& bvh, const BvhSessionParam
 
   Gaussian noise(params.seed);
   std::vector<SkeletonList> lists;
+  if (!(bvh.duration_s() <= kMaxBvhSessionDuration_s)) {
+    std::ostringstream text;
+    text << "the BVH recording lasts " << bvh.duration_s() << " s, more than the " << kMaxBvhSessionDuration_s << " s a session may";
+    throw std::invalid_argument(text.str());
+  }
   const double dt = 1.0 / params.rate_hz;
   const auto count = static_cast<std::size_t>(std::floor(bvh.duration_s() / dt + 1e-9)) + 1;
   lists.reserve(count);
@@ -141,6 +153,11 @@ std::vector<SkeletonList> bvh_to_skeletons(const Bvh& bvh, const BvhSessionParam
     list.source = SkeletonSource::kSimulation;
     list.frame_id = std::string(kBaseFrameId);
     list.bodies.push_back(s);
+    if (const SkeletonCheck c = check_skeletons(list, SkeletonLimits{}); !c.ok()) {
+      std::ostringstream text;
+      text << "skeleton list " << k << " (t = " << t_s << " s) would be refused by the session reader: " << c.describe(SkeletonLimits{});
+      throw std::invalid_argument(text.str());
+    }
     lists.push_back(std::move(list));
   }
   return lists;

@@ -52,8 +52,11 @@ struct Placement {
   double yaw_rad = 0.0;
 };
 
+/// Longest session bvh_to_skeletons() makes [s] (an hour at 30 Hz is 108,000 lists, ~100 MB).
+inline constexpr double kMaxBvhSessionDuration_s = 3600.0;
+
 struct BvhSessionParams {
-  Placement place;
+  Placement place;                     ///< |x_m|, |y_m| <= SkeletonLimits' 20 m; |yaw_rad| <= 2 pi.
   double rate_hz = 30.0;               ///< Camera rate: one skeleton list every 1/rate_hz s; in (0, 1000].
   double latency_s = 0.0;              ///< Tracker latency: utime = capture_utime + latency; in [0, 10].
   double noise_sigma_m = 0.0;          ///< Std dev of independent Gaussian noise per coordinate; in [0, 1].
@@ -69,7 +72,10 @@ struct BvhSessionParams {
 /// Converts a whole recording: lists at capture times start + k / rate_hz for every k with
 /// k / rate_hz <= bvh.duration_s(), each with one body (body_id 0), frame_id "panda_link0",
 /// source kSimulation. Poses between BVH frames are interpolated (bvh_local_poses). Throws
-/// std::invalid_argument if a mapped joint is missing (naming it) or params are invalid.
+/// std::invalid_argument if a mapped joint is missing (naming it), params are invalid, the
+/// recording is longer than kMaxBvhSessionDuration_s, or a list fails check_skeletons() with the
+/// default SkeletonLimits (naming the list, its time and the keypoint): what this makes, the
+/// session reader accepts.
 [[nodiscard]] std::vector<SkeletonList> bvh_to_skeletons(const Bvh& bvh, const BvhSessionParams& params);
 
 }  // namespace dynzone::perception

@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cinttypes>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
@@ -145,10 +146,22 @@ void LogWriter::close() {
 }
 
 std::vector<std::uint8_t> read_file_bytes(const std::string& path) {
+  // The size is known before reading, so /dev/zero, a FIFO or a huge file never grows memory.
+  std::error_code ec;
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) throw std::runtime_error(path + ": cannot open: no such file");
+  if (std::filesystem::is_directory(status)) throw std::runtime_error(path + ": is a directory, not a log file");
+  if (!std::filesystem::is_regular_file(status)) throw std::runtime_error(path + ": is not a regular file (a device, FIFO or socket)");
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw std::runtime_error(path + ": cannot read its size: " + ec.message());
+  if (size > kMaxLogFileBytes)
+    throw std::runtime_error(path + ": " + std::to_string(size) + " bytes, more than the " + std::to_string(kMaxLogFileBytes) +
+                             " a log may have");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw std::runtime_error(path + ": read error");
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
+  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
+  if (in.gcount() != static_cast<std::streamsize>(size)) throw std::runtime_error(path + ": read error (the file shrank while read?)");
   return bytes;
 }
 

@@ -103,7 +103,12 @@ class LogWriter {
   std::vector<std::uint8_t> buffer_;
 };
 
-/// Reads a whole file into memory; throws std::runtime_error naming the path on failure.
+/// Largest file read_file_bytes() reads [bytes]: about 29 h of a 30 Hz tracker seeing one person
+/// (337 bytes a list), and bounded memory for anything larger.
+inline constexpr std::uintmax_t kMaxLogFileBytes = std::uintmax_t{1} << 30;
+
+/// Reads a whole file into memory; throws std::runtime_error naming the path when it is missing,
+/// a directory, not a regular file (/dev/zero, a FIFO), larger than kMaxLogFileBytes, or unreadable.
 [[nodiscard]] std::vector<std::uint8_t> read_file_bytes(const std::string& path);
 
 }  // namespace dynzone::perception

@@ -165,7 +165,7 @@ TEST(Bvh, BadInputNamesTheLine) {
   EXPECT_EQ(error_of(bad), "t.bvh:8: OFFSET of 'Spine' '1e999' is not a finite number");
   bad = t;
   bad.replace(bad.find("Frame Time: 0.5"), 15, "Frame Time: 0");
-  EXPECT_EQ(error_of(bad), "t.bvh:18: Frame Time: 0.000000 must be > 0");
+  EXPECT_EQ(error_of(bad), "t.bvh:18: Frame Time: 0 s must lie in (0, 1] s");
   EXPECT_EQ(error_of(t.substr(0, t.find("MOTION") - 2)), "t.bvh:15: file ends inside the HIERARCHY (a '}' is missing)");
   EXPECT_EQ(error_of("HIERARCHY\nROOT"), "t.bvh:2: file ends where a joint name was expected");
   bad = t;

@@ -3,11 +3,13 @@
 #include "app/cli.hpp"
 #include "tests/support/cli.hpp"
 #include "perception/event_log.hpp"
+#include "perception/skeleton_lcm.hpp"
 #include "perception/skeleton_session.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <climits>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -115,6 +117,111 @@ TEST_F(SessionCli, InfoReportsACorruptLog) {
   EXPECT_NE(r.out.find("truncated at the end"), std::string::npos) << r.out;
   EXPECT_NE(r.err.find("bad.lcmlog: the session has problems; first: bad sync word 0x00a1da01 at byte 0"), std::string::npos)
       << r.err;
+}
+
+// Issue #15: from-bvh wrote sessions its own checker rejects (keypoints at +-inf with confidence 1),
+// ran out of memory on `Frame Time: 1000`, and left `*.partial` files when it failed.
+TEST_F(SessionCli, FromBvhRefusesImplausibleInputAndLeavesNothing) {
+  const std::vector<std::uint8_t> bytes = perception::read_file_bytes(kWalk);
+  const std::string walk(bytes.begin(), bytes.end());
+  const auto edited = [&](const std::string& from, const std::string& to) {
+    std::string text = walk;
+    text.replace(text.find(from), from.size(), to);
+    return text;
+  };
+  struct Case {
+    std::string bvh_text;
+    std::vector<std::string> args;
+    std::string fragment;
+  };
+  const std::vector<Case> cases = {
+      {edited("OFFSET 0.070429 -0.092715 0.040477", "OFFSET 1e300 -0.092715 0.040477"), {}, ".bvh:12: OFFSET of 'LeftHip' (1e+300 -0.092715 0.040477) is longer than the plausible 10000 units"},
+      {edited("0.271524 0.965040", "1e300 0.965040"), {}, ".bvh:188: value 1 of frame 1 '1e300' exceeds the plausible 1000000"},
+      {edited("Frame Time: 0.008333", "Frame Time: 1e300"), {}, ".bvh:187: Frame Time: 1e+300 s must lie in (0, 1] s"},
+      {edited("Frame Time: 0.008333", "Frame Time: 1000"), {}, ".bvh:187: Frame Time: 1000 s must lie in (0, 1] s"},
+      {walk, {"--place", "1e300,0,0"}, "placement (1e+300, 0, 0) must have |x_m|, |y_m| <= 20 m"},
+      {walk, {"--unit-m", "100"}, "skeleton list 0 (t = 0 s) would be refused by the session reader: "},
+  };
+  for (const Case& c : cases) {
+    const std::string bvh = path("bad.bvh"), out = path("out.lcmlog");
+    std::ofstream(bvh) << c.bvh_text;
+    std::vector<std::string> args = {"session", "from-bvh", bvh, "--out", out};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    const Result r = run_cli(args);
+    EXPECT_EQ(r.code, 1) << c.fragment;
+    EXPECT_NE(r.err.find("dynzone: error: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.fragment), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << c.fragment;
+    EXPECT_FALSE(fs::exists(out + ".partial")) << c.fragment;
+  }
+}
+
+TEST_F(SessionCli, FromBvhRemovesItsPartialFileWhenWritingFails) {
+  // /dev/full accepts the open and fails the writes: the partial file is a symlink to it.
+  const std::string out = path("full.lcmlog");
+  fs::create_symlink("/dev/full", out + ".partial");
+  const Result r = run_cli({"session", "from-bvh", kWalk, "--out", out});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find(out + ".partial: "), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(fs::symlink_status(out + ".partial")));
+  EXPECT_FALSE(fs::exists(out));
+}
+
+std::vector<std::uint8_t> one_list(std::int64_t utime_us) {
+  perception::SkeletonList l;
+  l.utime_us = l.capture_utime_us = utime_us;
+  l.frame_id = "panda_link0";
+  perception::Skeleton body;
+  for (int k = 0; k < perception::kNumCoco18; ++k) {
+    body.p_m[k] = Eigen::Vector3d(2.0, 0.0, 1.0 + 0.03 * k);
+    body.confidence[k] = 1.0;
+  }
+  l.bodies.push_back(body);
+  return perception::encode_skeleton_list(l);
+}
+
+// Issue #15: session info exited 0 on logs replay refuses.
+TEST_F(SessionCli, InfoRefusesWhatReplayRefuses) {
+  const auto write_log = [&](const std::string& name, const std::vector<std::int64_t>& times, const std::string& channel) {
+    std::vector<std::uint8_t> log;
+    for (std::size_t i = 0; i < times.size(); ++i)
+      perception::append_log_event(log, static_cast<std::int64_t>(i), times[i], channel, one_list(1'000'000 + static_cast<std::int64_t>(i)));
+    std::ofstream(path(name), std::ios::binary).write(reinterpret_cast<const char*>(log.data()), static_cast<std::streamsize>(log.size()));
+    return path(name);
+  };
+  const std::string ok = write_log("ok.lcmlog", {1'000'000, 1'033'333, 1'066'666}, "HUMAN_SKELETONS");
+  EXPECT_EQ(run_cli({"session", "info", ok}).code, 0);
+  const struct {
+    std::string file;
+    std::string fragment;
+  } cases[] = {
+      {write_log("back.lcmlog", {1'000'000, 2'000'000, 1'500'000}, "HUMAN_SKELETONS"), "skeleton list 2: log time goes back by 0.500000 s"},
+      {write_log("min.lcmlog", {INT64_MIN, 1'000'000}, "HUMAN_SKELETONS"), "skeleton list 0 has log time -9223372036854775808 us, outside [0, "},
+      {write_log("empty.lcmlog", {}, "HUMAN_SKELETONS"), "no valid skeleton list on channel HUMAN_SKELETONS (the file is empty)"},
+      {write_log("other.lcmlog", {1'000'000}, "OTHER"), "no valid skeleton list on channel HUMAN_SKELETONS"},
+  };
+  for (const auto& c : cases) {
+    const Result r = run_cli({"session", "info", c.file});
+    EXPECT_EQ(r.code, 1) << c.file;
+    EXPECT_NE(r.err.find("dynzone: error: " + c.file + ": replay would refuse this session: " + c.fragment), std::string::npos) << r.err;
+  }
+  // Channel names are printed with NUL and 0xff escaped.
+  const std::string odd = write_log("odd.lcmlog", {1'000'000}, std::string("HUMAN_SKELETONS\0\xff", 17));
+  const Result r = run_cli({"session", "info", odd});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("HUMAN_SKELETONS\\x00\\xff"), std::string::npos) << r.out;
+}
+
+TEST_F(SessionCli, ADeviceOrADirectoryAsASessionIsNamed) {
+  Result r = run_cli({"session", "info", "/dev/zero"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("dynzone: error: /dev/zero: is not a regular file"), std::string::npos) << r.err;
+  r = run_cli({"session", "info", dir_.string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("dynzone: error: " + dir_.string() + ": is a directory, not a log file"), std::string::npos) << r.err;
+  r = run_cli({"session", "from-bvh", "/dev/zero", "--out", path("x.lcmlog")});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("/dev/zero: is not a regular file"), std::string::npos) << r.err;
 }
 
 TEST_F(SessionCli, ShippedSessionsAreReproducible) {
