@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
@@ -16,6 +17,12 @@ namespace dynzone::app {
 namespace {
 
 using robot::Vector7d;
+
+std::string num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
 
 Vector7d parse_joint_vector(const std::string& text, const std::string& option) {
   std::istringstream in(text);
@@ -103,6 +110,20 @@ void add_robot_commands(CLI::App& app) {
     const Vector7d qd = parse_joint_vector(opt->qd, "--qd");
     const Vector7d qdd = parse_joint_vector(opt->qdd, "--qdd");
     const robot::Model m = robot::load_model(opt->files.urdf, opt->files.params);
+    // The arm cannot be outside its joint range; speeds beyond the plausibility limits of any
+    // robot file (docs/parameters.md) are typing errors, not states worth a torque.
+    for (int i = 0; i < robot::kNumJoints; ++i) {
+      const std::string j = "[" + std::to_string(i + 1) + "]";
+      if (q[i] < m.limits.q_min_rad[i] || q[i] > m.limits.q_max_rad[i])
+        throw std::runtime_error("--q" + j + " = " + num(q[i]) + " rad is outside joint " + std::to_string(i + 1) + "'s range [" +
+                                 num(m.limits.q_min_rad[i]) + ", " + num(m.limits.q_max_rad[i]) + "]");
+      if (std::abs(qd[i]) > robot::RobotFileLimits::kVelocityMax_radps)
+        throw std::runtime_error("--qd" + j + " = " + num(qd[i]) + " rad/s exceeds the plausible " +
+                                 num(robot::RobotFileLimits::kVelocityMax_radps) + " rad/s");
+      if (std::abs(qdd[i]) > robot::RobotFileLimits::kAccelerationMax_radps2)
+        throw std::runtime_error("--qdd" + j + " = " + num(qdd[i]) + " rad/s^2 exceeds the plausible " +
+                                 num(robot::RobotFileLimits::kAccelerationMax_radps2) + " rad/s^2");
+    }
     const Vector7d total = robot::inverse_dynamics<double>(m, q, qd, qdd);
     const Vector7d friction = robot::friction_torque<double>(m, qd);
     const Vector7d gravity = robot::gravity_torque(m, q);

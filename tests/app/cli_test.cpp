@@ -42,6 +42,19 @@ TEST(Cli, RobotTauRejectsBadVectors) {
   EXPECT_NE(r.err.find("non-finite"), std::string::npos) << r.err;
 }
 
+// Issue #15: `robot tau --q 1e300 ...` printed torques of an arm that cannot be there.
+TEST(Cli, RobotTauRejectsImplausibleStates) {
+  Result r = run_cli({"robot", "tau", "--q", "1e300 0 0 -1 0 1 0", "--qd", "0 0 0 0 0 0 0", "--qdd", "0 0 0 0 0 0 0"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("dynzone: error: --q[1] = 1e+300 rad is outside joint 1's range [-2.8973, 2.8973]"), std::string::npos) << r.err;
+  r = run_cli({"robot", "tau", "--q", kReady, "--qd", "0 0 0 0 0 0 1e300", "--qdd", "0 0 0 0 0 0 0"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--qd[7] = 1e+300 rad/s exceeds the plausible 10 rad/s"), std::string::npos) << r.err;
+  r = run_cli({"robot", "tau", "--q", kReady, "--qd", "0 0 0 0 0 0 0", "--qdd", "-1e5 0 0 0 0 0 0"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--qdd[1] = -100000 rad/s^2 exceeds the plausible 100 rad/s^2"), std::string::npos) << r.err;
+}
+
 TEST(Cli, MissingModelFileIsAnError) {
   const Result r = run_cli({"robot", "info", "--urdf", "/nonexistent.urdf"});
   EXPECT_EQ(r.code, 1);
