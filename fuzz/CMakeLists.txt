@@ -1,4 +1,5 @@
-# libFuzzer targets (DYNZONE_FUZZ=ON, clang): one per parser of outside input. The top-level
+# libFuzzer targets (DYNZONE_FUZZ=ON, clang): one per parser of outside input (LCM decoders and
+# raw datagrams, session logs, BVH, the robot files, scenarios, calibration and camera_info files). The top-level
 # CMakeLists instruments every target with -fsanitize=fuzzer-no-link,address under this option;
 # these link the fuzzer's main. scripts/fuzz-smoke builds and runs each for a short while.
 function(dynzone_add_fuzzer name)
@@ -11,3 +12,18 @@ endfunction()
 dynzone_add_fuzzer(lcm_decode_fuzz dynzone_lcmtypes dynzone_perception)
 dynzone_add_fuzzer(event_log_fuzz dynzone_perception dynzone_lcmtypes)
 dynzone_add_fuzzer(bvh_fuzz dynzone_perception)
+dynzone_add_fuzzer(lcm_datagram_fuzz dynzone_perception)
+dynzone_add_fuzzer(robot_files_fuzz dynzone_robot console_bridge)
+# The scenario and calibration readers are compiled in directly: linking dynzone_app or
+# dynzone_calibration would build the renderer, OpenCV and AprilTag glue for nothing.
+find_package(yaml-cpp REQUIRED)
+dynzone_add_fuzzer(scenario_fuzz dynzone_robot dynzone_safety yaml-cpp)
+target_sources(scenario_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/app/scenario.cpp)
+dynzone_add_fuzzer(calibration_files_fuzz dynzone_robot yaml-cpp Eigen3::Eigen)
+target_sources(calibration_files_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/calibration/calibration_file.cpp
+               ${PROJECT_SOURCE_DIR}/calibration/camera_info_file.cpp ${PROJECT_SOURCE_DIR}/calibration/camera_intrinsics.cpp
+               ${PROJECT_SOURCE_DIR}/calibration/detail/yaml_strict.cpp)
+foreach(t robot_files_fuzz scenario_fuzz calibration_files_fuzz)
+  target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${t} PRIVATE DYNZONE_DATA_DIR="${DYNZONE_DATA_DIR}")
+endforeach()
