@@ -12,6 +12,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cctype>
+#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -46,7 +48,7 @@ std::string print_task(const robot::Model& m, const std::string& title, const st
 void add_task_commands(CLI::App& app) {
   struct Options {
     std::string scenario = data_dir() + "/scenarios/table1.yaml";
-    std::uint64_t seed = 1;
+    std::string seed = "1";  // text: CLI11 would wrap "-1" into 2^64 - 1
   };
   auto opt = std::make_shared<Options>();
   CLI::App* task_cmd = app.add_subcommand("task", "Way-point tasks");
@@ -55,14 +57,19 @@ void add_task_commands(CLI::App& app) {
   demo->add_option("--scenario", opt->scenario, "way-point scenario to check")->capture_default_str();
   demo->add_option("--seed", opt->seed, "seed of the random task")->capture_default_str();
   demo->callback([opt] {
+    std::uint64_t seed = 0;
+    const char* end = opt->seed.data() + opt->seed.size();
+    const auto parsed = std::from_chars(opt->seed.data(), end, seed);
+    if (opt->seed.empty() || !std::isdigit(static_cast<unsigned char>(opt->seed[0])) || parsed.ec != std::errc() || parsed.ptr != end)
+      throw std::runtime_error("--seed = '" + opt->seed + "' must be an integer in [0, 2^64 - 1]");
     const robot::Model m = robot::load_model(default_urdf_path(), default_params_path());
     std::printf("dynzone task check — model '%s', %.3f kg, %d capsules\n", m.name.c_str(), m.total_mass_kg(), robot::kNumCapsules);
     const Scenario s = read_scenario(opt->scenario, m);
     const std::string scenario_problem = print_task(m, "scenario '" + s.name + "' (" + opt->scenario + ")", s.waypoints_rad, s.t_wp_s, s.floor_z_m);
     const auto start = std::chrono::steady_clock::now();
-    const safety::GeneratedTask task = safety::generate_random_task(m, opt->seed);
+    const safety::GeneratedTask task = safety::generate_random_task(m, seed);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    const std::string random_problem = print_task(m, "random task, seed " + std::to_string(opt->seed), task.waypoints, task.t_wp_s, 0.0);
+    const std::string random_problem = print_task(m, "random task, seed " + std::to_string(seed), task.waypoints, task.t_wp_s, 0.0);
     std::printf("  generated in %.0f ms from %d draws: %s\n", ms, task.draws, task.rejected.summary().c_str());
     std::printf("\nA valid task keeps every ratio <= 1 and both gaps >= 0; the paper's generator makes one joint\n"
                 "reach its velocity limit (ratio 1.000) in every segment.\n");
@@ -70,7 +77,7 @@ void add_task_commands(CLI::App& app) {
       throw std::runtime_error("scenario '" + opt->scenario + "' is infeasible: " + scenario_problem + " (t_wp_s = " +
                                std::to_string(s.t_wp_s) + " s); sim, replay and live refuse it");
     if (!random_problem.empty())
-      throw std::runtime_error("the random task of seed " + std::to_string(opt->seed) + " is infeasible: " + random_problem);
+      throw std::runtime_error("the random task of seed " + std::to_string(seed) + " is infeasible: " + random_problem);
   });
 }
 

@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <sstream>
+#include <stdexcept>
 
 namespace dynzone::app {
 
@@ -31,6 +33,19 @@ void add_zones_commands(CLI::App& app) {
   fixed->add_option("--t-stop-wc", opt->t_stop_wc_s, "worst-case stop time t_s,wc [s]")->capture_default_str();
   fixed->add_flag("--json", opt->json, "print JSON");
   fixed->callback([opt] {
+    // Plausibility (docs/parameters.md): beyond these the zones cover the room. The lower bounds are
+    // SeparationParams::validate()'s.
+    const auto at_most = [](const char* option, double v, double hi, const char* unit) {
+      if (!(v <= hi)) {
+        std::ostringstream text;
+        text << option << " = " << v << " " << unit << " exceeds the plausible " << hi << " " << unit;
+        throw std::runtime_error(text.str());
+      }
+    };
+    at_most("--t-reaction", opt->t_reaction_s, 1.0, "s");
+    at_most("--v-human", opt->v_human_mps, 10.0, "m/s");
+    at_most("--xi", opt->xi_m, 1.0, "m");
+    at_most("--t-stop-wc", opt->t_stop_wc_s, 10.0, "s");
     const robot::Model m = robot::load_model(default_urdf_path(), default_params_path());
     // The zones the supervisor applies: the ISO terms over its reaction horizon of two periods.
     safety::SeparationParams sep;

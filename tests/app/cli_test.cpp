@@ -76,6 +76,11 @@ TEST(Cli, StaticZonesPrintEveryTerm) {
   const Result bad = run_cli({"zones", "static", "--t-stop-wc", "0"});
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.err.find("t_stop_wc_s = 0"), std::string::npos) << bad.err;
+  // Issue #15: --xi 1e300 printed zones of 10^300 m.
+  const Result huge = run_cli({"zones", "static", "--xi", "1e300"});
+  EXPECT_EQ(huge.code, 1);
+  EXPECT_NE(huge.err.find("dynzone: error: --xi = 1e+300 m exceeds the plausible 1 m"), std::string::npos) << huge.err;
+  EXPECT_EQ(run_cli({"zones", "static", "--v-human", "1e9"}).code, 1);
 }
 
 TEST(Cli, TaskCheckRunsOnTheShippedData) {
@@ -83,6 +88,9 @@ TEST(Cli, TaskCheckRunsOnTheShippedData) {
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("scenario 'table1'"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("random task, seed 3"), std::string::npos);
+  const Result negative = run_cli({"task", "check", "--seed", "-1"});  // used to wrap to 2^64 - 1
+  EXPECT_EQ(negative.code, 1);
+  EXPECT_NE(negative.err.find("dynzone: error: --seed = '-1' must be an integer in [0, 2^64 - 1]"), std::string::npos) << negative.err;
 }
 
 }  // namespace
