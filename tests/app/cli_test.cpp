@@ -42,6 +42,19 @@ TEST(Cli, RobotTauRejectsBadVectors) {
   EXPECT_NE(r.err.find("non-finite"), std::string::npos) << r.err;
 }
 
+// Issue #15: `robot tau --q 1e300 ...` printed torques of an arm that cannot be there.
+TEST(Cli, RobotTauRejectsImplausibleStates) {
+  Result r = run_cli({"robot", "tau", "--q", "1e300 0 0 -1 0 1 0", "--qd", "0 0 0 0 0 0 0", "--qdd", "0 0 0 0 0 0 0"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("dynzone: error: --q[1] = 1e+300 rad is outside joint 1's range [-2.8973, 2.8973]"), std::string::npos) << r.err;
+  r = run_cli({"robot", "tau", "--q", kReady, "--qd", "0 0 0 0 0 0 1e300", "--qdd", "0 0 0 0 0 0 0"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--qd[7] = 1e+300 rad/s exceeds the plausible 10 rad/s"), std::string::npos) << r.err;
+  r = run_cli({"robot", "tau", "--q", kReady, "--qd", "0 0 0 0 0 0 0", "--qdd", "-1e5 0 0 0 0 0 0"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--qdd[1] = -100000 rad/s^2 exceeds the plausible 100 rad/s^2"), std::string::npos) << r.err;
+}
+
 TEST(Cli, MissingModelFileIsAnError) {
   const Result r = run_cli({"robot", "info", "--urdf", "/nonexistent.urdf"});
   EXPECT_EQ(r.code, 1);
@@ -63,6 +76,11 @@ TEST(Cli, StaticZonesPrintEveryTerm) {
   const Result bad = run_cli({"zones", "static", "--t-stop-wc", "0"});
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.err.find("t_stop_wc_s = 0"), std::string::npos) << bad.err;
+  // Issue #15: --xi 1e300 printed zones of 10^300 m.
+  const Result huge = run_cli({"zones", "static", "--xi", "1e300"});
+  EXPECT_EQ(huge.code, 1);
+  EXPECT_NE(huge.err.find("dynzone: error: --xi = 1e+300 m exceeds the plausible 1 m"), std::string::npos) << huge.err;
+  EXPECT_EQ(run_cli({"zones", "static", "--v-human", "1e9"}).code, 1);
 }
 
 TEST(Cli, TaskCheckRunsOnTheShippedData) {
@@ -70,6 +88,9 @@ TEST(Cli, TaskCheckRunsOnTheShippedData) {
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("scenario 'table1'"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("random task, seed 3"), std::string::npos);
+  const Result negative = run_cli({"task", "check", "--seed", "-1"});  // used to wrap to 2^64 - 1
+  EXPECT_EQ(negative.code, 1);
+  EXPECT_NE(negative.err.find("dynzone: error: --seed = '-1' must be an integer in [0, 2^64 - 1]"), std::string::npos) << negative.err;
 }
 
 }  // namespace
