@@ -45,7 +45,7 @@ struct SessionCli {
   std::string approach = "1";
   std::string solver = "exact";
   std::string scenario;
-  std::uint64_t seed = 1;
+  std::int64_t seed = 1;
   int waypoints = 5;
   std::string calibration;
   double xi_m = 0.0;
@@ -89,6 +89,9 @@ struct SessionCli {
     rules.apply(s.config.supervisor);
     freshness.apply(s.config.supervisor, realtime);
     s.config.max_time_s = max_time_s;
+    if (!(xi_m >= 0.0 && xi_m <= 1.0)) throw std::runtime_error("--xi " + std::to_string(xi_m) + " must be in [0, 1] m");
+    if (seed < 0) throw std::runtime_error("--seed " + std::to_string(seed) + " must be >= 0");
+    check_video_options(video);
     s.config.supervisor.separation.xi_m = xi_m;
     if (!calibration.empty()) {
       const calibration::CameraCalibration cal = calibration::read_calibration_file(calibration);
@@ -99,7 +102,7 @@ struct SessionCli {
     s.tracker.v_human_mps = s.config.supervisor.separation.v_human_mps;
     s.tracker.r_ws_m = s.config.metrics.r_ws_m;
     s.tracker.forget_after_s = freshness.forget_after_s;
-    s.task = choose_task(model, random_task ? "" : (scenario.empty() ? data_dir() + "/scenarios/table1.yaml" : scenario), seed, waypoints);
+    s.task = choose_task(model, random_task ? "" : (scenario.empty() ? data_dir() + "/scenarios/table1.yaml" : scenario), static_cast<std::uint64_t>(seed), waypoints);
     s.info.approach = static_cast<int>(s.config.supervisor.approach);
     s.info.solver = safety::to_string(s.config.supervisor.solver);
     s.info.task = s.task.task;
@@ -327,6 +330,7 @@ void add_replay_commands(CLI::App& app) {
                 static_cast<long long>(st.received), static_cast<long long>(human.lists_used()), static_cast<long long>(st.decode_errors),
                 static_cast<long long>(st.rejected.rejected()), static_cast<long long>(human.frame_rejects()),
                 st.first_problem.empty() ? "" : "; first: ", st.first_problem.c_str());
+    if (st.receive_drops > 0) std::printf("the kernel dropped %lld datagrams on the bus's port\n", static_cast<long long>(st.receive_drops));
     std::printf("cycles: %lld, %lld missed their deadline, worst lateness %.4f s\n", static_cast<long long>(observer.metrics().cycles),
                 static_cast<long long>(observer.metrics().deadline_misses), observer.metrics().cycle_lateness_max_s);
     print_telemetry(publisher.get(), url);
@@ -360,6 +364,9 @@ void add_replay_commands(CLI::App& app) {
     std::printf("recorded %lld events (%lld bytes) into %s\n", static_cast<long long>(st.events), static_cast<long long>(st.bytes),
                 rec->out.c_str());
     for (const auto& [channel, n] : st.per_channel) std::printf("  %-24s %lld\n", channel.c_str(), static_cast<long long>(n));
+    if (st.bad_datagrams > 0)
+      std::printf("%lld malformed datagrams not recorded; first: %s\n", static_cast<long long>(st.bad_datagrams), st.first_problem.c_str());
+    if (st.receive_drops > 0) std::printf("the kernel dropped %lld datagrams on the bus's port\n", static_cast<long long>(st.receive_drops));
   });
 }
 

@@ -147,9 +147,7 @@ std::string escaped(std::string_view name) {
   return out;
 }
 
-// Log times replay can use: after 1970 (LCM stamps µs since the epoch; from-bvh starts at 0) and
-// before 2200, so that differences of two never overflow.
-constexpr std::int64_t kLatestLogTime_us = 7'258'118'400'000'000;
+using perception::kLatestLogTime_us;
 
 void run_info(const std::string& path, const std::string& channel) {
   const std::vector<std::uint8_t> bytes = perception::read_file_bytes(path);

@@ -108,7 +108,7 @@ void add_sim_commands(CLI::App& app) {
   struct SimOptions {
     CommonOptions common;
     std::string approach = "1";
-    std::uint64_t seed = 1;
+    std::int64_t seed = 1;
     std::string scenario;
     std::string out = "sim_out";
     SessionVideoOptions video;
@@ -131,12 +131,14 @@ void add_sim_commands(CLI::App& app) {
     config.supervisor.approach = parse_approach(opt->approach);
     config.supervisor.solver = parse_solver(opt->common.solver);
     opt->rules.apply(config.supervisor);
+    if (opt->seed < 0) throw std::runtime_error("--seed " + std::to_string(opt->seed) + " must be >= 0");
+    check_video_options(opt->video);
     config.human = opt->common.human();
     config.max_time_s = opt->common.max_time_s;
     sim::RunInfo info;
     info.approach = static_cast<int>(config.supervisor.approach);
     info.solver = safety::to_string(config.supervisor.solver);
-    const TaskChoice choice = choose_task(model, opt->scenario, opt->seed, opt->common.waypoints);
+    const TaskChoice choice = choose_task(model, opt->scenario, static_cast<std::uint64_t>(opt->seed), opt->common.waypoints);
     info.task = choice.task;
     info.seed = choice.seed;
     const std::vector<robot::Vector7d>& waypoints = choice.waypoints;
@@ -170,7 +172,7 @@ void add_sim_commands(CLI::App& app) {
     int runs = 100;
     std::string approaches = "1,2,3";
     int jobs = static_cast<int>(std::max(1L, ::sysconf(_SC_NPROCESSORS_ONLN)));
-    std::uint64_t seed = 1;
+    std::int64_t seed = 1;
     std::string shard = "1/1";
     std::string out = "campaign_out";
     std::vector<std::string> merge_dirs;
@@ -219,7 +221,8 @@ void add_sim_commands(CLI::App& app) {
     sim::CampaignOptions o;
     o.plan.runs = copt->runs;
     o.plan.approaches = sim::parse_approaches(copt->approaches);
-    o.plan.seed = copt->seed;
+    if (copt->seed < 0) throw std::runtime_error("--seed " + std::to_string(copt->seed) + " must be >= 0");
+    o.plan.seed = static_cast<std::uint64_t>(copt->seed);
     o.plan.solver = parse_solver(copt->common.solver);
     o.plan.stop_end = parse_stop_end(copt->stop_end);
     o.plan.num_waypoints = copt->common.waypoints;

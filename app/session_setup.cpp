@@ -136,6 +136,11 @@ void add_video_options(CLI::App& cmd, SessionVideoOptions& o) {
   cmd.add_option("--stream-rate", o.stream_rate_hz, "images per second of session time on the stream")->capture_default_str();
 }
 
+void check_video_options(const SessionVideoOptions& o) {
+  if (!(o.stream_rate_hz > 0.0 && o.stream_rate_hz <= 1000.0))
+    throw std::runtime_error("--stream-rate " + num(o.stream_rate_hz) + " must be in (0, 1000] images per second");
+}
+
 std::string TaskChoice::describe() const {
   return seed >= 0 ? "random task seed " + std::to_string(seed) : "scenario '" + task + "'";
 }
@@ -149,7 +154,9 @@ TaskChoice choose_task(const robot::Model& model, const std::string& scenario_pa
     c.task = s.name;
     return c;
   }
-  if (num_waypoints < 1) throw std::runtime_error("--waypoints = " + std::to_string(num_waypoints) + " must be >= 1");
+  if (num_waypoints < 1 || num_waypoints > robot::WaypointTrajectory::kMaxWaypoints)
+    throw std::runtime_error("--waypoints = " + std::to_string(num_waypoints) + " must be in [1, " +
+                             std::to_string(robot::WaypointTrajectory::kMaxWaypoints) + "]");
   safety::TaskGeneratorParams params;
   params.num_waypoints = num_waypoints;
   const safety::GeneratedTask task = safety::generate_random_task(model, seed, params);

@@ -16,8 +16,10 @@
 namespace dynzone::app {
 
 struct SessionVideoOptions;
-/// --video, --stream-images URL, --stream-rate HZ, --video-size WxH.
+/// --video, --stream-images URL, --stream-rate HZ.
 void add_video_options(CLI::App& cmd, SessionVideoOptions& options);
+/// Throws std::runtime_error naming --stream-rate when it is not in (0, 1000] images per second.
+void check_video_options(const SessionVideoOptions& options);
 
 /// The supervisor's rules that a user may switch, shared by `sim`, `replay`, `live` and (the stop
 /// end) `campaign`: --stop-end, --directed-speed, --static-zones, --torque-margin, --tracking-error.

@@ -26,6 +26,10 @@
 
 namespace dynzone::perception {
 
+/// Log times a session may use: after 1970 (LCM stamps µs since the epoch; from-bvh starts at 0)
+/// and before 2200, so that differences of two never overflow.
+inline constexpr std::int64_t kLatestLogTime_us = 7'258'118'400'000'000;
+
 /// One valid skeleton list and when the log recorded it.
 struct SessionSkeletons {
   std::int64_t log_utime_us = 0;  ///< The log event's timestamp (receipt time), µs.

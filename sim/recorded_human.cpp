@@ -22,6 +22,11 @@ RecordedHuman::RecordedHuman(const perception::SkeletonSession& session, const R
   for (size_t i = 0; i < session.skeletons.size(); ++i) {
     const perception::SessionSkeletons& s = session.skeletons[i];
     const perception::SkeletonList& list = s.list;
+    auto plausible = [](std::int64_t t_us) { return t_us >= 0 && t_us < perception::kLatestLogTime_us; };
+    if (!plausible(s.log_utime_us) || !plausible(list.utime_us) || !plausible(list.capture_utime_us))
+      throw std::invalid_argument("skeleton list " + std::to_string(i) + ": a time stamp (log " + std::to_string(s.log_utime_us) +
+                                  ", utime " + std::to_string(list.utime_us) + ", capture_utime " + std::to_string(list.capture_utime_us) +
+                                  " µs) lies outside 1970 to 2200");
     Frame f;
     f.receipt_s = 1e-6 * static_cast<double>(s.log_utime_us - t0_us);
     if (!frames_.empty() && f.receipt_s < frames_.back().receipt_s)

@@ -46,7 +46,8 @@ struct RecordedHumanParams {
 class RecordedHuman final : public HumanSource {
  public:
   /// Throws std::invalid_argument when the session holds no skeleton list, when a list is in a
-  /// frame other than the base and no X_BaseCamera is given, or when the log times go backwards.
+  /// frame other than the base and no X_BaseCamera is given, when the log times go backwards, or
+  /// when a time stamp lies outside [1970, 2200) (perception::kLatestLogTime_us).
   RecordedHuman(const perception::SkeletonSession& session, const RecordedHumanParams& params);
 
   void observe(double t_s, HumanObservation& out) override;

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 namespace dynzone::sim {
 namespace {
@@ -113,11 +114,23 @@ TEST(RecordedHuman, RejectsAnEmptySessionAndTimeGoingBack) {
   SkeletonSession s = session(3, at_two_m, 0);
   s.skeletons[2].log_utime_us = s.skeletons[0].log_utime_us - 1;
   EXPECT_THROW(RecordedHuman(s, RecordedHumanParams{}), std::invalid_argument);
+  // Time stamps whose differences would overflow (an INT64_MIN log time, a capture in 2300).
+  for (int which = 0; which < 2; ++which) {
+    SkeletonSession t = session(3, at_two_m, 0);
+    if (which == 0) t.skeletons[0].log_utime_us = std::numeric_limits<std::int64_t>::min();
+    else t.skeletons[1].list.capture_utime_us = perception::kLatestLogTime_us + 1;
+    try {
+      RecordedHuman h(t, RecordedHumanParams{});
+      ADD_FAILURE() << "accepted case " << which;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("outside 1970 to 2200"), std::string::npos) << e.what();
+    }
+  }
 }
 
 // The watchdog end to end: a person 0.6 m in front of the robot, recorded at 30 Hz, with the
-// lists between 2.0 s and 2.5 s missing. The supervisor must see the human go stale (age above
-// 0.1 s) within one cycle of 2.0 + 0.1 s, stop, and restart after the lists come back.
+// lists between 2.0 s and 2.5 s missing. The supervisor must see the human go stale (gap above
+// max_human_gap_s) within one cycle of 2.0 s + that gap, stop, and restart after the lists come back.
 double close_by(double) { return 0.9; }
 
 TEST(RecordedHuman, AGapInTheRecordingStopsTheRobot) {

@@ -96,6 +96,11 @@ TEST(SimCli, BadInputIsAClearErrorAndANonZeroExit) {
                "faster than the supervisor's v_h = 1.6 m/s");
   expect_error(run_cli({"sim", "--human-centre", "1 x", "--out", tmp / "a"}), "--human-centre: 'x' is not a finite number");
 
+  expect_error(run_cli({"sim", "--seed", "-1", "--out", tmp / "a"}), "--seed -1 must be >= 0");
+  expect_error(run_cli({"sim", "--stop-end", "back", "--out", tmp / "a"}), "--stop-end 'back' is not a stop end");
+  expect_error(run_cli({"sim", "--static-zones", "huge", "--out", tmp / "a"}), "--static-zones 'huge'");
+  expect_error(run_cli({"campaign", "--seed", "-1", "--out", tmp / "c"}), "--seed -1 must be >= 0");
+  expect_error(run_cli({"campaign", "--stop-end", "x", "--out", tmp / "c"}), "--stop-end 'x'");
   expect_error(run_cli({"campaign", "--runs", "0", "--out", tmp / "c"}), "--runs = 0 must be >= 1");
   expect_error(run_cli({"campaign", "--approaches", "1,4", "--out", tmp / "c"}), "'4' is not an approach (1, 2 or 3)");
   expect_error(run_cli({"campaign", "--approaches", "2,2", "--out", tmp / "c"}), "approach 2 is listed twice");
