@@ -243,6 +243,7 @@ void add_replay_commands(CLI::App& app) {
     std::printf("  approach %d (%s), %s, nominal %.1f s, xi %.3f m%s\n", s.info.approach, s.info.solver.c_str(), s.task.describe().c_str(),
                 task.duration_s(), s.config.supervisor.separation.xi_m, ro->realtime ? ", at the recorded pace" : "");
     std::fputs(describe_rules(s.config.supervisor, ro->realtime).c_str(), stdout);
+    std::fflush(stdout);
 
     const std::string url = ro->telemetry.empty() ? (ro->realtime ? telemetry::kDefaultLcmUrl : "off") : ro->telemetry;
     std::unique_ptr<telemetry::TelemetryPublisher> publisher = open_telemetry(url);
@@ -255,10 +256,9 @@ void add_replay_commands(CLI::App& app) {
     sim::SessionOptions options;
     options.observer = &observer;
     options.realtime = ro->realtime;
-    if (ro->realtime) {
-      catch_interrupts();
-      options.interrupt = &g_interrupt;
-    }
+    // Ctrl-C or SIGTERM ends the session at the next cycle; what ran so far is written.
+    catch_interrupts();
+    options.interrupt = &g_interrupt;
     sim::SimResult result = sim::run_session(model, task, s.config, human, options);
     observer.finish();
     print_telemetry(publisher.get(), url);

@@ -168,13 +168,16 @@ TaskChoice choose_task(const robot::Model& model, const std::string& scenario_pa
 }
 
 void write_session_files(const std::string& dir, const sim::SimResult& result, const sim::RunInfo& info) {
-  sim::write_time_series_csv(result.series, dir);
-  const std::string path = dir + "/metrics.json";
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot write '" + path + "'");
-  const std::string json = sim::metrics_to_json(info, result.metrics);
-  const bool ok = std::fputs(json.c_str(), f) >= 0;
-  if (std::fclose(f) != 0 || !ok) throw std::runtime_error("cannot write '" + path + "'");
+  // metrics.json first: the smallest file and the one people read.
+  const std::string metrics = sim::write_text_file(dir + "/metrics.json", sim::metrics_to_json(info, result.metrics));
+  std::string series;
+  try {
+    sim::write_time_series_csv(result.series, dir);
+  } catch (const std::runtime_error& e) {
+    series = e.what();
+  }
+  if (!metrics.empty() || !series.empty())
+    throw std::runtime_error(metrics + (metrics.empty() || series.empty() ? "" : "; ") + series);
 }
 
 }  // namespace dynzone::app

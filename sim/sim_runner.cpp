@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <cerrno>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -36,15 +38,19 @@ void check_waypoints(const robot::Model& model, const robot::WaypointTrajectory&
     }
 }
 
-struct CsvFile {
-  std::FILE* f;
-  explicit CsvFile(const std::string& path) : f(std::fopen(path.c_str(), "w")) {
-    if (!f) throw std::runtime_error("cannot write '" + path + "'");
-  }
-  ~CsvFile() { std::fclose(f); }
-  CsvFile(const CsvFile&) = delete;
-  CsvFile& operator=(const CsvFile&) = delete;
-};
+/// Writes one file through `fill`; returns "" or why it could not, with the system's reason.
+template <typename Fill>
+std::string write_one(const std::string& path, Fill fill) {
+  errno = 0;
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) return "cannot write '" + path + "': " + std::strerror(errno);
+  fill(f);
+  const bool failed = std::ferror(f) != 0;
+  const int error = errno;
+  const bool closed = std::fclose(f) == 0;
+  if (failed || !closed) return "cannot write '" + path + "': " + std::strerror(error != 0 ? error : errno);
+  return "";
+}
 
 void header7(std::FILE* f, const char* name, const char* unit) {
   for (int i = 1; i <= robot::kNumJoints; ++i) std::fprintf(f, ",%s%d_%s", name, i, unit);
@@ -311,10 +317,28 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
   return result;
 }
 
+std::string write_text_file(const std::string& path, const std::string& text) {
+  return write_one(path, [&](std::FILE* f) { std::fputs(text.c_str(), f); });
+}
+
 void write_time_series_csv(const TimeSeries& series, const std::string& dir) {
-  {
-    CsvFile csv(dir + "/control.csv");
-    std::FILE* f = csv.f;
+  // The small files first, each attempted whatever happened to the others (a full disk).
+  std::vector<std::string> errors;
+  auto note = [&](std::string e) {
+    if (!e.empty()) errors.push_back(std::move(e));
+  };
+  note(write_text_file(dir + "/events.json", events_to_json(series.events)));
+  note(write_one(dir + "/cycles.csv", [&](std::FILE* f) {
+    std::fprintf(f,
+                 "t_s,state,status,stop_engaged,restart_engaged,t_stop_s,r_sz1_m,r_sz2_m,r_sz3_m,r_sz4_m,target_waypoint,"
+                 "stop_start_s,stop_duration_s,zone_clearance_m,human_age_s,human_gap_s,late_s\n");
+    for (const CycleSample& c : series.cycles)
+      std::fprintf(f, "%.3f,%s,%s,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", c.t_s, safety::to_string(c.state),
+                   safety::to_string(c.status), c.stop_engaged ? 1 : 0, c.restart_engaged ? 1 : 0, c.t_stop_s, c.r_sz_m[0], c.r_sz_m[1],
+                   c.r_sz_m[2], c.r_sz_m[3], c.target_waypoint, c.stop_engaged ? c.stop_start_s : 0.0,
+                   c.stop_engaged ? c.stop_duration_s : 0.0, c.zone_clearance_m, c.human_age_s, c.human_gap_s, c.late_s);
+  }));
+  note(write_one(dir + "/control.csv", [&](std::FILE* f) {
     std::fprintf(f, "t_s");
     header7(f, "q", "rad");
     header7(f, "qd", "radps");
@@ -330,25 +354,11 @@ void write_time_series_csv(const TimeSeries& series, const std::string& dir) {
       std::fprintf(f, ",%.9g,%d,%.9g,%d,%.9g,%.9g,%.9g\n", s.qd_radps.norm(), s.tau_clamped ? 1 : 0, s.min_distance_m,
                    s.human_in_workspace ? 1 : 0, s.human_p_Base_m.x(), s.human_p_Base_m.y(), s.human_heading_rad);
     }
-    if (std::ferror(f)) throw std::runtime_error("cannot write '" + dir + "/control.csv'");
-  }
-  {
-    const std::string path = dir + "/events.json";
-    CsvFile file(path);
-    const std::string json = events_to_json(series.events);
-    if (std::fputs(json.c_str(), file.f) < 0) throw std::runtime_error("cannot write '" + path + "'");
-  }
-  CsvFile csv(dir + "/cycles.csv");
-  std::FILE* f = csv.f;
-  std::fprintf(f,
-               "t_s,state,status,stop_engaged,restart_engaged,t_stop_s,r_sz1_m,r_sz2_m,r_sz3_m,r_sz4_m,target_waypoint,"
-               "stop_start_s,stop_duration_s,zone_clearance_m,human_age_s,human_gap_s,late_s\n");
-  for (const CycleSample& c : series.cycles)
-    std::fprintf(f, "%.3f,%s,%s,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", c.t_s, safety::to_string(c.state),
-                 safety::to_string(c.status), c.stop_engaged ? 1 : 0, c.restart_engaged ? 1 : 0, c.t_stop_s, c.r_sz_m[0], c.r_sz_m[1],
-                 c.r_sz_m[2], c.r_sz_m[3], c.target_waypoint, c.stop_engaged ? c.stop_start_s : 0.0,
-                 c.stop_engaged ? c.stop_duration_s : 0.0, c.zone_clearance_m, c.human_age_s, c.human_gap_s, c.late_s);
-  if (std::ferror(f)) throw std::runtime_error("cannot write '" + dir + "/cycles.csv'");
+  }));
+  if (errors.empty()) return;
+  std::string all = errors.front();
+  for (size_t i = 1; i < errors.size(); ++i) all += "; " + errors[i];
+  throw std::runtime_error(all);
 }
 
 }  // namespace dynzone::sim

@@ -88,9 +88,13 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
 /// std::invalid_argument for a simulated human with a point faster than the supervisor's v_h.
 SimResult run_simulation(const robot::Model& model, const robot::WaypointTrajectory& task, const SimConfig& config);
 
-/// Writes the series as DIR/control.csv (one row per control step), DIR/cycles.csv (one row per
-/// supervisor cycle) and DIR/events.json; the columns are named in the first line, units in the
-/// names.
+/// Writes the series as DIR/events.json, DIR/cycles.csv (one row per supervisor cycle) and
+/// DIR/control.csv (one row per control step), in that order, each attempted even when another
+/// fails (a full disk keeps what fits); the columns are named in the first line, units in the
+/// names. Throws std::runtime_error naming every file that could not be written and why.
 void write_time_series_csv(const TimeSeries& series, const std::string& dir);
+
+/// Writes `text` to `path`; returns "" or "cannot write 'PATH': REASON".
+std::string write_text_file(const std::string& path, const std::string& text);
 
 }  // namespace dynzone::sim

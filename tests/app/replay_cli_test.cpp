@@ -362,5 +362,31 @@ TEST(Replay, RealtimeEndsCleanlyOnSigint) {
   EXPECT_TRUE(std::filesystem::exists(dir / "out/metrics.json"));
 }
 
+TEST(Replay, ASimulatedClockReplayInterruptedKeepsWhatRanAndAFullDiskLosesNoSmallFile) {
+  TempDir dir("dynzone_replay_interrupted");
+  // A long random task (200 way points, 400 s of task) runs for many seconds of wall time.
+  const pid_t replay = test::spawn_process({test::dynzone_binary(), "replay", kSession, "--seed", "1", "--waypoints", "200", "--max-time",
+                                            "1000", "--out", dir / "out", "--no-plots"},
+                                           dir / "r.out", dir / "r.err");
+  ASSERT_TRUE(test::wait_for_text(dir / "r.out", "restart after"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ::kill(replay, SIGTERM);
+  EXPECT_EQ(test::wait_process(replay), 0) << read_text(dir / "r.err");
+  EXPECT_NE(read_text(dir / "r.out").find("interrupted"), std::string::npos) << read_text(dir / "r.out");
+  const nlohmann::json metrics = nlohmann::json::parse(read_text(dir / "out/metrics.json"));
+  EXPECT_FALSE(metrics["finished"].get<bool>());
+  EXPECT_GT(count_lines(read_text(dir / "out/cycles.csv")), 10);
+  // /dev/full as every output: each file is tried, and the error names them with the reason.
+  if (std::filesystem::exists("/dev/full")) {
+    std::filesystem::create_directories(dir / "full");
+    for (const char* f : {"metrics.json", "events.json", "cycles.csv", "control.csv"})
+      std::filesystem::create_symlink("/dev/full", std::filesystem::path(dir / "full") / f);
+    const test::CliResult r = run_cli({"replay", kSession, "--seed", "1", "--waypoints", "1", "--out", dir / "full", "--no-plots"});
+    EXPECT_EQ(r.code, 1);
+    for (const char* f : {"metrics.json", "events.json", "cycles.csv", "control.csv"}) EXPECT_NE(r.err.find(f), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+  }
+}
+
 }  // namespace
 }  // namespace dynzone::app
