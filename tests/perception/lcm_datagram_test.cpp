@@ -14,6 +14,7 @@
 #include "perception/skeleton_subscriber.hpp"
 
 #include "tests/support/cli.hpp"
+#include "tests/support/lcm_bus.hpp"
 
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
@@ -35,22 +36,7 @@ namespace {
 using test::read_text;
 using test::TempDir;
 
-std::string multicast_url(int port) {
-  const std::string url = "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
-  lcm::LCM bus(url);
-  if (!bus.good()) return "";
-  bool received = false;
-  struct Flag {  // liblcm's C API: the C++ wrapper's subscriptions fail UBSan's vptr check (LCM 1.3.1)
-    static void on(const lcm_recv_buf_t*, const char*, void* f) { *static_cast<bool*>(f) = true; }
-  };
-  lcm_subscribe(bus.getUnderlyingLCM(), "PROBE", &Flag::on, &received);
-  const std::uint8_t byte = 1;
-  for (int i = 0; i < 5 && !received; ++i) {
-    bus.publish("PROBE", &byte, 1);
-    bus.handleTimeout(100);
-  }
-  return received ? url : "";
-}
+using test::multicast_url;
 
 /// A raw UDP sender to the LCM multicast group on `port` (ttl 0: this host only).
 class RawSender {
