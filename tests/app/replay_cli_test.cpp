@@ -15,6 +15,7 @@
 
 #include "tests/support/cli.hpp"
 #include "tests/support/lcm_bus.hpp"
+#include "tests/support/skeletons.hpp"
 #include "tests/support/panda.hpp"
 
 #include <gtest/gtest.h>
@@ -284,17 +285,7 @@ TEST(Live, BadMessagesAreCountedAndKeepTheRobotStopped) {
   // unknown fingerprints, truncated messages, a camera frame without a calibration.
   std::vector<std::uint8_t> log;
   const std::int64_t t0 = 1'700'000'000'000'000;
-  const perception::SkeletonList good = [] {
-    perception::SkeletonList l;
-    l.frame_id = "panda_link0";
-    perception::Skeleton body;
-    for (int k = 0; k < perception::kNumCoco18; ++k) {
-      body.p_m[k] = Eigen::Vector3d(2.0, 0.0, 1.0 + 0.03 * k);
-      body.confidence[k] = 1.0;
-    }
-    l.bodies.push_back(body);
-    return l;
-  }();
+  const perception::SkeletonList good = test::one_valid_list();
   for (int i = 0; i < 60; ++i) {
     perception::SkeletonList l = good;
     l.utime_us = l.capture_utime_us = t0 + i * 33'333;

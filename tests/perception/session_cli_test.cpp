@@ -2,6 +2,7 @@
 // through app::run on the real CMU walk and on bad input.
 #include "app/cli.hpp"
 #include "tests/support/cli.hpp"
+#include "tests/support/skeletons.hpp"
 #include "perception/event_log.hpp"
 #include "perception/skeleton_lcm.hpp"
 #include "perception/skeleton_session.hpp"
@@ -167,18 +168,7 @@ TEST_F(SessionCli, FromBvhRemovesItsPartialFileWhenWritingFails) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-std::vector<std::uint8_t> one_list(std::int64_t utime_us) {
-  perception::SkeletonList l;
-  l.utime_us = l.capture_utime_us = utime_us;
-  l.frame_id = "panda_link0";
-  perception::Skeleton body;
-  for (int k = 0; k < perception::kNumCoco18; ++k) {
-    body.p_m[k] = Eigen::Vector3d(2.0, 0.0, 1.0 + 0.03 * k);
-    body.confidence[k] = 1.0;
-  }
-  l.bodies.push_back(body);
-  return perception::encode_skeleton_list(l);
-}
+std::vector<std::uint8_t> one_list(std::int64_t utime_us) { return perception::encode_skeleton_list(test::one_valid_list(utime_us)); }
 
 // Issue #15: session info exited 0 on logs replay refuses.
 TEST_F(SessionCli, InfoRefusesWhatReplayRefuses) {

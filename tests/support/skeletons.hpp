@@ -38,6 +38,21 @@ inline perception::Skeleton standing_person(double x_m, double y_m, std::int32_t
   return s;
 }
 
+/// A list in the base frame with one valid person 2 m in front of the robot: every keypoint
+/// present, stacked up a vertical line (what the skeleton checks accept, nothing more).
+inline perception::SkeletonList one_valid_list(std::int64_t utime_us = 0) {
+  perception::SkeletonList l;
+  l.utime_us = l.capture_utime_us = utime_us;
+  l.frame_id = "panda_link0";
+  perception::Skeleton body;
+  for (int k = 0; k < perception::kNumCoco18; ++k) {
+    body.p_m[k] = Eigen::Vector3d(2.0, 0.0, 1.0 + 0.03 * k);
+    body.confidence[k] = 1.0;
+  }
+  l.bodies.push_back(body);
+  return l;
+}
+
 /// `n` lists at `rate_hz` from log time 1e15 µs (a plausible epoch), captured latency_us before
 /// they were logged; list i holds bodies(i, t_i) with t_i = i / rate_hz.
 inline perception::SkeletonSession tracker_session(int n, double rate_hz, std::int64_t latency_us,
