@@ -105,6 +105,7 @@ struct SessionCli {
     s.task = choose_task(model, random_task ? "" : (scenario.empty() ? data_dir() + "/scenarios/table1.yaml" : scenario), static_cast<std::uint64_t>(seed), waypoints);
     s.info.approach = static_cast<int>(s.config.supervisor.approach);
     s.info.solver = safety::to_string(s.config.supervisor.solver);
+    s.info.stop_end = robot::to_string(s.config.supervisor.stop_time.stop_end);
     s.info.task = s.task.task;
     s.info.seed = s.task.seed;
     return s;
@@ -293,7 +294,7 @@ void add_replay_commands(CLI::App& app) {
     if (!(lo->duration_s >= 0.0)) throw std::runtime_error("--duration must be >= 0");
     const robot::Model model = robot::load_model(default_urdf_path(), default_params_path());
     SessionCli::Setup s = lo->session.setup(model, lo->seed->count() > 0, true);
-    s.config.supervisor.enforce_deadline = true;
+    s.config.supervisor.deadline = safety::DeadlineRule::kLatenessAndCompute;
     s.config.supervisor.deadline_s = s.config.supervisor.separation.t_reaction_s;
     if (lo->duration_s > 0.0) s.config.max_time_s = lo->duration_s;
     sim::ensure_writable_dir(lo->session.out);
@@ -355,9 +356,10 @@ void add_replay_commands(CLI::App& app) {
   record->callback([rec] {
     rec->params.flush_interval = std::chrono::milliseconds(rec->flush_ms);
     catch_interrupts();
-    rec->params.on_subscribed = [rec] {
-      std::printf("dynzone record: %s channels /%s/ -> %s; recording, Ctrl-C ends\n", rec->params.lcm_url.c_str(),
-                  rec->params.channels.c_str(), rec->out.c_str());
+    // A raw pointer: the options own this callback, so capturing the shared_ptr would be a cycle.
+    rec->params.on_subscribed = [r = rec.get()] {
+      std::printf("dynzone record: %s channels /%s/ -> %s; recording, Ctrl-C ends\n", r->params.lcm_url.c_str(),
+                  r->params.channels.c_str(), r->out.c_str());
       std::fflush(stdout);
     };
     const perception::RecorderStats st = perception::record_bus(rec->params, rec->out, g_interrupt);

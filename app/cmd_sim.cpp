@@ -138,6 +138,7 @@ void add_sim_commands(CLI::App& app) {
     sim::RunInfo info;
     info.approach = static_cast<int>(config.supervisor.approach);
     info.solver = safety::to_string(config.supervisor.solver);
+    info.stop_end = robot::to_string(config.supervisor.stop_time.stop_end);
     const TaskChoice choice = choose_task(model, opt->scenario, static_cast<std::uint64_t>(opt->seed), opt->common.waypoints);
     info.task = choice.task;
     info.seed = choice.seed;
@@ -180,18 +181,25 @@ void add_sim_commands(CLI::App& app) {
     bool merge_no_plots = false;
     std::string worker_dir;
     std::string stop_end = "free";
+    int encounters = 0;
   };
   auto copt = std::make_shared<CampaignCliOptions>();
-  CLI::App* campaign = app.add_subcommand("campaign", "The paper's comparison: random tasks for every approach in worker processes");
-  campaign->add_option("--runs", copt->runs, "random tasks (each run by every approach)")->capture_default_str();
+  CLI::App* campaign = app.add_subcommand("campaign", "The paper's comparison (random tasks for every approach) or adversarial encounters, in worker processes");
+  CLI::Option* runs_option = campaign->add_option("--runs", copt->runs, "random tasks (each run by every approach)")->capture_default_str();
+  CLI::Option* encounters_option = campaign->add_option("--encounters", copt->encounters,
+                       "instead of the comparison: N adversarial encounters (a person coming close, a faulty tracker, late cycles), "
+                       "each scene run by every approach and stop end")
+      ->excludes(runs_option);
   campaign->add_option("--approaches", copt->approaches, "comma-separated approaches")->capture_default_str();
   campaign->add_option("--jobs", copt->jobs, "worker processes")->capture_default_str();
   campaign->add_option("--seed", copt->seed, "run r uses the random task of seed S + r")->capture_default_str();
   campaign->add_option("--shard", copt->shard, "run only shard i of N (i/N, 1 <= i <= N); combine with `campaign merge`")->capture_default_str();
   campaign->add_option("--out", copt->out, "campaign folder (re-running the same command resumes it)")->capture_default_str();
   copt->common.add_to(*campaign);
-  campaign->add_option("--stop-end", copt->stop_end, "where a stop ends: free (minimum-jerk free end) or initial (the paper's q_s,f = q_s,i)")
-      ->capture_default_str();
+  CLI::Option* stop_end_option =
+      campaign->add_option("--stop-end", copt->stop_end, "where a stop ends: free (minimum-jerk free end) or initial (the paper's q_s,f = q_s,i); "
+                                                        "encounters: both unless given")
+          ->capture_default_str();
   campaign->require_subcommand(0, 1);
 
   CLI::App* merge = campaign->add_subcommand("merge", "Combine the run files of campaign folders (shards) and write the summary");
@@ -216,7 +224,7 @@ void add_sim_commands(CLI::App& app) {
     sim::run_campaign_worker(model, copt->worker_dir, STDIN_FILENO, STDOUT_FILENO);
   });
 
-  campaign->callback([campaign, copt] {
+  campaign->callback([campaign, copt, stop_end_option, encounters_option] {
     if (!campaign->get_subcommands().empty()) return;   // merge or worker ran
     sim::CampaignOptions o;
     o.plan.runs = copt->runs;
@@ -228,6 +236,10 @@ void add_sim_commands(CLI::App& app) {
     o.plan.num_waypoints = copt->common.waypoints;
     o.plan.max_time_s = copt->common.max_time_s;
     o.plan.human = copt->common.human();
+    o.plan.encounters = copt->encounters;
+    if (encounters_option->count() > 0 && (copt->encounters < 1 || copt->encounters > sim::kMaxEncounters))
+      throw std::runtime_error("--encounters " + std::to_string(copt->encounters) + " must be in [1, " + std::to_string(sim::kMaxEncounters) + "]");
+    if (stop_end_option->count() > 0) o.plan.stop_ends = {o.plan.stop_end};
     o.shard = sim::Shard::parse(copt->shard);
     o.jobs = copt->jobs;
     o.out_dir = copt->out;
@@ -250,7 +262,7 @@ void add_sim_commands(CLI::App& app) {
     if (!r.failures.empty()) throw std::runtime_error(std::to_string(r.failures.size()) + " simulations failed (listed above)");
     const std::vector<sim::RunRecord> runs = sim::load_runs(o.out_dir, o.plan);
     std::printf("\n%s\nwrote %s/summary.json, %s/summary.md%s\n", sim::summary_markdown(o.plan, runs).c_str(), o.out_dir.c_str(),
-                o.out_dir.c_str(), o.plots && r.plot_warning.empty() ? ", fig10.png, fig11.png" : "");
+                o.out_dir.c_str(), !o.plots || !r.plot_warning.empty() ? "" : o.plan.is_encounters() ? ", encounters.png" : ", fig10.png, fig11.png");
   });
 }
 

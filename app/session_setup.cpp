@@ -120,7 +120,7 @@ std::string describe_rules(const safety::SupervisorParams& p, bool realtime) {
   std::snprintf(b, sizeof b,
                 "  human data up to %.2f s old (capture to now) with lists at most %.2f s apart; stop end %s, %s speed, torque margin "
                 "%.0f %%; restart after %.2f s clear by %.2f m",
-                p.max_human_age_s, p.max_human_gap_s, p.stop_time.stop_end == robot::StopEnd::kInitial ? "initial" : "free",
+                p.max_human_age_s, p.max_human_gap_s, robot::to_string(p.stop_time.stop_end),
                 safety::to_string(p.separation.directed_speed), 100.0 * p.stop_time.torque_margin, p.restart_dwell_s, p.restart_margin_m);
   std::string out = b;
   if (realtime) {

@@ -91,6 +91,8 @@ Quintic restart_trajectory(const Model& model, const Vector7d& q_from_rad, const
   return Quintic(from, to, std::max({t_velocity_s, t_acceleration_s, min_duration_s}));
 }
 
+const char* to_string(StopEnd rule) { return rule == StopEnd::kInitial ? "initial" : "free"; }
+
 Vector7d stop_end_position(const JointState& start, double t_stop_s, StopEnd rule) {
   if (rule == StopEnd::kInitial) return start.q_rad;
   return start.q_rad + start.qd_radps * (t_stop_s / 2.0) + start.qdd_radps2 * (t_stop_s * t_stop_s / 12.0);

@@ -86,6 +86,8 @@ enum class StopEnd {
   kMinimumJerk,   ///< Free end q_f = q_i + qd_i t_s / 2 + qdd_i t_s^2 / 12: the quintic's t^5 term vanishes.
   kInitial,       ///< The paper's literal q_f = q_i (the arm turns back to where the stop began).
 };
+/// "free" (kMinimumJerk) or "initial": the command line's and the result files' names.
+const char* to_string(StopEnd rule);
 
 /// Final position of the stop trajectory from `start` in t_s under `rule`.
 Vector7d stop_end_position(const JointState& start, double t_stop_s, StopEnd rule);

@@ -437,7 +437,8 @@ const CycleOutput& Supervisor::step(double t0_s, const robot::JointState& measur
 
   out_.compute_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
   out_.late_s = late_s;
-  if (params_.enforce_deadline && !(late_s + out_.compute_time_s <= params_.deadline_s + params_.late_allowance_s)) {
+  const double used_s = late_s + (params_.deadline == DeadlineRule::kLatenessAndCompute ? out_.compute_time_s : 0.0);
+  if (params_.deadline != DeadlineRule::kOff && !(used_s <= params_.deadline_s + params_.late_allowance_s)) {
     // A late decision is no decision: stop, or undo a restart this cycle engaged.
     if (out_.status == CycleStatus::kOk || out_.status == CycleStatus::kSolverFallback) out_.status = CycleStatus::kDeadlineMissed;
     if (out_.restart_engaged) {

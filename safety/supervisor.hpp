@@ -94,6 +94,13 @@ const char* to_string(CycleStatus status);
 /// True for the statuses that force a stop.
 bool forces_stop(CycleStatus status);
 
+/// Which cycles count as a missed deadline (CycleStatus::kDeadlineMissed, a stop).
+enum class DeadlineRule {
+  kOff,                 ///< None (the simulated clock waits for every cycle).
+  kLateness,            ///< late_s > deadline_s + late_allowance_s: simulated late cycles (deterministic).
+  kLatenessAndCompute,  ///< late_s + the cycle's own compute time > deadline_s + late_allowance_s (live).
+};
+
 /// The tracking error bound the zones allow for by default (measured, docs/safety.md).
 inline constexpr double kTrackingErrorBound_m = 0.002;
 
@@ -110,7 +117,7 @@ struct SupervisorParams {
   /// No new list for longer than this means "human unknown": stop (6 periods of a 30 Hz tracker).
   double max_human_gap_s = 0.2;
   double q_limit_tolerance_rad = 1e-3; ///< Measured positions may exceed the limits by this much.
-  bool enforce_deadline = false;       ///< Live: a cycle slower than deadline_s is a missed deadline.
+  DeadlineRule deadline = DeadlineRule::kOff;   ///< See DeadlineRule; live uses kLatenessAndCompute.
   double deadline_s = 0.005;           ///< Usually t_r.
   double late_allowance_s = 0.0;       ///< Cycle lateness the zones are sized for (see the top); >= 0.
   /// The zones are sized on the reference; the arm is where the tracking controller got it, within
@@ -174,8 +181,8 @@ class Supervisor {
 
   /// One supervisor cycle at time t0_s (multiples of t_r), given the measured robot state and the
   /// human. Returns the cycle's output (valid until the next call). `late_s` is how late the cycle
-  /// started on the wall clock (live only): with enforce_deadline, late_s + the cycle's own
-  /// compute time beyond deadline_s is a missed deadline, so a late cycle stops like a slow one.
+  /// started (the wall clock live, injected late cycles in simulation): beyond the deadline rule's
+  /// limit it is a missed deadline, so a late cycle stops like a slow one.
   const CycleOutput& step(double t0_s, const robot::JointState& measured, const HumanInput& human, double late_s = 0.0);
 
   /// The reference the tracking controller follows at time t_s.

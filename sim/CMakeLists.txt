@@ -10,6 +10,7 @@ add_library(dynzone_sim
   plots.cpp
   recorded_human.cpp
   live_human.cpp
+  encounter.cpp
 )
 target_include_directories(dynzone_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dynzone_sim

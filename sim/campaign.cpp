@@ -57,10 +57,16 @@ void write_file_atomic(const std::string& path, const std::string& text) {
   if (ec) throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "': " + ec.message());
 }
 
+/// The folder of a job's group under DIR/runs: a<A>, or a<A>_<stop end> for encounters.
+std::string group_name(const CampaignPlan& plan, int job) {
+  const std::string a = "a" + std::to_string(plan.approach_of(job));
+  return plan.is_encounters() ? a + "_" + robot::to_string(plan.stop_end_of(job)) : a;
+}
+
 std::string run_path(const std::string& dir, const CampaignPlan& plan, int job) {
   char name[64];
-  std::snprintf(name, sizeof name, "/runs/a%d/run_%05d.json", plan.approach_of(job), plan.run_of(job));
-  return dir + name;
+  std::snprintf(name, sizeof name, plan.is_encounters() ? "/scene_%05d.json" : "/run_%05d.json", plan.run_of(job));
+  return dir + "/runs/" + group_name(plan, job) + name;
 }
 
 // --- plan <-> JSON ------------------------------------------------------------------------------
@@ -213,6 +219,127 @@ std::string fmt(double v, int decimals) {
 std::string cell(const Stat& s, int decimals) {
   if (s.n == 0) return "–";
   return fmt(s.mean, decimals) + " ± " + fmt(s.std, decimals) + " (" + fmt(s.min, decimals) + ", " + fmt(s.max, decimals) + ")";
+}
+
+// --- the encounter summary ------------------------------------------------------------------------
+
+struct Group {
+  int approach = 1;
+  robot::StopEnd stop_end = robot::StopEnd::kMinimumJerk;
+  std::string label() const { return "(" + std::to_string(approach) + ") " + robot::to_string(stop_end); }
+};
+
+std::vector<Group> groups_of(const CampaignPlan& plan) {
+  std::vector<Group> g;
+  for (int a : plan.approaches)
+    for (robot::StopEnd e : plan.stop_ends) g.push_back({a, e});
+  return g;
+}
+
+std::vector<const RunRecord*> runs_of(const std::vector<RunRecord>& runs, const Group& g) {
+  std::vector<const RunRecord*> out;
+  for (const RunRecord& r : runs)
+    if (r.info.approach == g.approach && r.info.stop_end == robot::to_string(g.stop_end)) out.push_back(&r);
+  return out;
+}
+
+std::vector<const RunRecord*> finished(const std::vector<const RunRecord*>& rs) {
+  std::vector<const RunRecord*> out;
+  for (const RunRecord* r : rs)
+    if (r->metrics.finished) out.push_back(r);
+  return out;
+}
+
+/// Totals of one group's encounters.
+struct EncounterCounts {
+  int unfinished = 0, fast = 0, contacts = 0, contacts_fast = 0, contacts_idle = 0, with_contact = 0;
+  int stops_person = 0, stops_input = 0, stops_deadline = 0;
+  double late_max_ms = 0.0;
+};
+
+EncounterCounts counts_of(const std::vector<const RunRecord*>& rs, double v_h) {
+  EncounterCounts c;
+  for (const RunRecord* r : rs) {
+    const SimMetrics& m = r->metrics;
+    c.unfinished += !m.finished;
+    c.fast += m.human_fastest_mps > v_h;
+    c.contacts += m.contacts_while_moving;
+    c.contacts_fast += m.contacts_fast_human;
+    c.contacts_idle += m.contacts_above_idle_speed;
+    c.with_contact += m.contacts_while_moving > 0;
+    c.stops_person += m.stops_for_person;
+    c.stops_input += m.stops_for_input;
+    c.stops_deadline += m.stops_for_deadline;
+    c.late_max_ms = std::max(c.late_max_ms, m.late_max_ms);
+  }
+  return c;
+}
+
+std::string encounter_summary_json(const CampaignPlan& plan, const std::vector<RunRecord>& runs) {
+  Json j;
+  j["plan"] = Json::parse(plan.to_json());
+  j["runs_expected"] = plan.num_jobs();
+  j["runs_present"] = runs.size();
+  j["complete"] = static_cast<int>(runs.size()) == plan.num_jobs();
+  const EncounterCounts all = counts_of([&] {
+    std::vector<const RunRecord*> v;
+    for (const RunRecord& r : runs) v.push_back(&r);
+    return v;
+  }(), plan.encounter.v_human_mps);
+  j["contacts_while_moving"] = all.contacts;
+  j["contacts_fast_human"] = all.contacts_fast;
+  Json per = Json::array();
+  for (const Group& g : groups_of(plan)) {
+    const std::vector<const RunRecord*> rs = runs_of(runs, g);
+    const EncounterCounts c = counts_of(rs, plan.encounter.v_human_mps);
+    Json s;
+    s["approach"] = g.approach;
+    s["stop_end"] = robot::to_string(g.stop_end);
+    s["encounters"] = rs.size();
+    s["unfinished"] = c.unfinished;
+    s["fast_human_encounters"] = c.fast;
+    s["contacts_while_moving"] = c.contacts;
+    s["contacts_fast_human"] = c.contacts_fast;
+    s["contacts_above_idle_speed"] = c.contacts_idle;
+    s["encounters_with_contact"] = c.with_contact;
+    s["stops_per_min"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.stops_per_min; }));
+    s["r_stops"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return static_cast<double>(m.r_stops); }));
+    s["stops_for_person"] = c.stops_person;
+    s["stops_for_input"] = c.stops_input;
+    s["stops_for_deadline"] = c.stops_deadline;
+    s["t_time_s"] = stat_json(stat_over(finished(rs), [](const SimMetrics& m) { return m.t_time_s; }));
+    s["r_idle_pct"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.r_idle_pct; }));
+    s["c_act_ws_pct"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.c_act_ws_pct; }));
+    s["min_distance_m"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.min_distance_m; }));
+    s["late_max_ms"] = c.late_max_ms;
+    per.push_back(s);
+  }
+  j["groups"] = per;
+  return j.dump(2) + "\n";
+}
+
+std::string encounter_summary_markdown(const CampaignPlan& plan, const std::vector<RunRecord>& runs) {
+  std::ostringstream md;
+  md << "# Encounter campaign summary\n\n"
+     << plan.num_jobs() << " encounters (scenes of seeds " << plan.seed << "–" << plan.task_seed(plan.run_of(plan.num_jobs() - 1))
+     << ", each run by " << plan.num_groups() << " groups of approach and stop end), solver `" << safety::to_string(plan.solver)
+     << "`; " << runs.size() << " present" << (static_cast<int>(runs.size()) == plan.num_jobs() ? "" : " (INCOMPLETE)")
+     << ".\nContacts are counted against the true person; those within 1 s of the true person moving faster than v_h = "
+     << fmt(plan.encounter.v_human_mps, 2) << " m/s are outside the zones' assumption and counted apart. Values: mean ± standard "
+        "deviation (minimum, maximum); T-TIME over the finished encounters.\n\n"
+     << "| Group | encounters | contacts while moving | contacts, human faster than v_h | unfinished | stops / min | "
+        "T-TIME [s] | R-IDLE [%] | stops: person / input / deadline | min. distance [m] |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const Group& g : groups_of(plan)) {
+    const std::vector<const RunRecord*> rs = runs_of(runs, g);
+    const EncounterCounts c = counts_of(rs, plan.encounter.v_human_mps);
+    md << "| " << g.label() << " | " << rs.size() << " | " << c.contacts << " | " << c.contacts_fast << " (in " << c.fast << " fast scenes) | "
+       << c.unfinished << " | " << cell(stat_over(rs, [](const SimMetrics& m) { return m.stops_per_min; }), 1) << " | "
+       << cell(stat_over(finished(rs), [](const SimMetrics& m) { return m.t_time_s; }), 2) << " | "
+       << cell(stat_over(rs, [](const SimMetrics& m) { return m.r_idle_pct; }), 1) << " | " << c.stops_person << " / " << c.stops_input
+       << " / " << c.stops_deadline << " | " << fmt(stat_over(rs, [](const SimMetrics& m) { return m.min_distance_m; }).min, 3) << " |\n";
+  }
+  return md.str();
 }
 
 // --- worker processes ----------------------------------------------------------------------------
@@ -460,6 +587,13 @@ void CampaignPlan::validate() const {
   if (!(max_time_s > 0.0) || !std::isfinite(max_time_s))
     throw std::invalid_argument("--max-time = " + std::to_string(max_time_s) + " must be > 0");
   human.validate();
+  if (encounters < 0 || encounters > kMaxEncounters)
+    throw std::invalid_argument("--encounters = " + std::to_string(encounters) + " must be in [0, " + std::to_string(kMaxEncounters) + "]");
+  if (stop_ends.empty()) throw std::invalid_argument("an encounter campaign needs at least one stop end");
+  for (size_t i = 0; i < stop_ends.size(); ++i)
+    if (std::count(stop_ends.begin(), stop_ends.end(), stop_ends[i]) > 1)
+      throw std::invalid_argument(std::string("stop end ") + robot::to_string(stop_ends[i]) + " is listed twice");
+  encounter.validate();
 }
 
 std::string CampaignPlan::to_json() const {
@@ -468,10 +602,22 @@ std::string CampaignPlan::to_json() const {
   j["approaches"] = approaches;
   j["seed"] = seed;
   j["solver"] = safety::to_string(solver);
-  j["stop_end"] = stop_end == robot::StopEnd::kInitial ? "initial" : "free";
+  j["stop_end"] = robot::to_string(stop_end);
   j["waypoints"] = num_waypoints;
   j["max_time_s"] = max_time_s;
   j["human"] = human_json(human);
+  if (is_encounters()) {   // written only then, so that a comparison's plan reads as before
+    j["encounters"] = encounters;
+    Json ends = Json::array();
+    for (robot::StopEnd e : stop_ends) ends.push_back(robot::to_string(e));
+    j["stop_ends"] = ends;
+    Json e;
+    e["num_waypoints"] = encounter.num_waypoints;
+    e["v_human_mps"] = encounter.v_human_mps;
+    e["fast_one_in"] = encounter.fast_one_in;
+    e["after_script_s"] = encounter.after_script_s;
+    j["encounter"] = e;
+  }
   return j.dump(2) + "\n";
 }
 
@@ -498,6 +644,19 @@ CampaignPlan CampaignPlan::from_json(const std::string& text, const std::string&
     p.num_waypoints = r.at(j, "waypoints").get<int>();
     p.max_time_s = r.num(j, "max_time_s");
     p.human = human_from_json(r.at(j, "human"), r);
+    if (j.contains("encounters")) {
+      p.encounters = r.at(j, "encounters").get<int>();
+      p.stop_ends.clear();
+      for (const std::string& e : r.at(j, "stop_ends").get<std::vector<std::string>>()) {
+        if (e != "free" && e != "initial") throw std::runtime_error(where + ": stop end '" + e + "' is not free or initial");
+        p.stop_ends.push_back(e == "initial" ? robot::StopEnd::kInitial : robot::StopEnd::kMinimumJerk);
+      }
+      const Json& e = r.at(j, "encounter");
+      p.encounter.num_waypoints = r.at(e, "num_waypoints", "encounter.").get<int>();
+      p.encounter.v_human_mps = r.num(e, "v_human_mps", "encounter.");
+      p.encounter.fast_one_in = r.num(e, "fast_one_in", "encounter.");
+      p.encounter.after_script_s = r.num(e, "after_script_s", "encounter.");
+    }
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(where + ": field '" + r.field + "' has the wrong type: " + e.what());
   }
@@ -589,15 +748,18 @@ std::vector<RunRecord> load_runs(const std::string& dir, const CampaignPlan& pla
     r.job = job;
     metrics_from_json(read_file(path), path, r.info, r.metrics);
     if (r.info.approach != plan.approach_of(job) || r.info.run != plan.run_of(job) ||
-        r.info.seed != static_cast<std::int64_t>(plan.task_seed(plan.run_of(job))) || r.info.solver != safety::to_string(plan.solver))
+        r.info.seed != static_cast<std::int64_t>(plan.task_seed(plan.run_of(job))) || r.info.solver != safety::to_string(plan.solver) ||
+        r.info.stop_end != robot::to_string(plan.stop_end_of(job)))
       throw std::runtime_error(path + ": belongs to another campaign (approach " + std::to_string(r.info.approach) + ", run " +
-                               std::to_string(r.info.run) + ", seed " + std::to_string(r.info.seed) + ", solver " + r.info.solver + ")");
+                               std::to_string(r.info.run) + ", seed " + std::to_string(r.info.seed) + ", solver " + r.info.solver +
+                               ", stop end " + r.info.stop_end + ")");
     out.push_back(std::move(r));
   }
   return out;
 }
 
 std::string summary_json(const CampaignPlan& plan, const std::vector<RunRecord>& runs) {
+  if (plan.is_encounters()) return encounter_summary_json(plan, runs);
   Json j;
   j["plan"] = Json::parse(plan.to_json());
   j["runs_expected"] = plan.num_jobs();
@@ -636,11 +798,12 @@ std::string summary_json(const CampaignPlan& plan, const std::vector<RunRecord>&
 }
 
 std::string summary_markdown(const CampaignPlan& plan, const std::vector<RunRecord>& runs) {
+  if (plan.is_encounters()) return encounter_summary_markdown(plan, runs);
   std::ostringstream md;
   md << "# Campaign summary\n\n"
      << plan.runs << " random tasks (seeds " << plan.seed << "–" << plan.task_seed(plan.runs - 1) << ", " << plan.num_waypoints
  << " way points each) per approach, Approach 1 solver `" << safety::to_string(plan.solver) << "`, stop end `"
-     << (plan.stop_end == robot::StopEnd::kInitial ? "initial" : "free") << "`; " << runs.size() << " of "
+     << robot::to_string(plan.stop_end) << "`; " << runs.size() << " of "
      << plan.num_jobs() << " simulations present" << (static_cast<int>(runs.size()) == plan.num_jobs() ? "" : " (INCOMPLETE)")
      << ".\nValues: mean ± standard deviation (minimum, maximum) over the simulations; t_s and r_sz are each "
         "simulation's RMS over its supervisor cycles (layout of the paper's Table 2).\n\n"
@@ -677,6 +840,14 @@ std::string write_summary(const std::string& dir, const robot::Model& model, con
   write_file_atomic(dir + "/summary.md", summary_markdown(plan, runs));
   write_file_atomic(dir + "/runs.csv", runs_csv(runs));
   if (!plots || runs.empty()) return "";
+  if (plan.is_encounters()) {
+    std::vector<RunGroup> groups;
+    for (const Group& g : groups_of(plan))
+      groups.push_back({g.label(), [a = g.approach, e = std::string(robot::to_string(g.stop_end))](const RunRecord& r) {
+                          return r.info.approach == a && r.info.stop_end == e;
+                        }});
+    return write_encounter_plots(dir, runs, groups, plan.encounter.v_human_mps);
+  }
   return write_campaign_plots(dir, runs, plan.approaches, model.limits.tau_max_Nm);
 }
 
@@ -707,21 +878,35 @@ void run_campaign_worker(const robot::Model& model, const std::string& dir, int 
     }
     try {
       const int run = plan.run_of(job), approach = plan.approach_of(job);
-      safety::TaskGeneratorParams task_params;
-      task_params.num_waypoints = plan.num_waypoints;
-      const safety::GeneratedTask task = safety::generate_random_task(model, plan.task_seed(run), task_params);
-      const robot::WaypointTrajectory trajectory(task.waypoints, task.t_wp_s);
-      const SimResult result = run_simulation(model, trajectory, sim_config(plan, approach));
       RunInfo info;
       info.approach = approach;
       info.solver = safety::to_string(plan.solver);
-      info.task = "random";
+      info.stop_end = robot::to_string(plan.stop_end_of(job));
+      info.task = plan.is_encounters() ? "encounter" : "random";
       info.seed = static_cast<std::int64_t>(plan.task_seed(run));
       info.run = run;
+      SimResult result;
+      std::string text;
+      if (plan.is_encounters()) {
+        const EncounterScene scene = make_encounter(model, plan.task_seed(run), plan.encounter);
+        SimConfig config = encounter_config(scene, static_cast<safety::Approach>(approach), plan.stop_end_of(job));
+        config.supervisor.solver = plan.solver;
+        result = run_encounter(model, scene, config);
+        Json j = Json::parse(metrics_to_json(info, result.metrics));
+        j["encounter"] = Json::parse(encounter_json(scene));
+        text = j.dump(2) + "\n";
+      } else {
+        safety::TaskGeneratorParams task_params;
+        task_params.num_waypoints = plan.num_waypoints;
+        const safety::GeneratedTask task = safety::generate_random_task(model, plan.task_seed(run), task_params);
+        const robot::WaypointTrajectory trajectory(task.waypoints, task.t_wp_s);
+        result = run_simulation(model, trajectory, sim_config(plan, approach));
+        text = metrics_to_json(info, result.metrics);
+      }
       const std::string path = run_path(dir, plan, job);
       std::error_code ec;
       fs::create_directories(fs::path(path).parent_path(), ec);
-      write_file_atomic(path, metrics_to_json(info, result.metrics));
+      write_file_atomic(path, text);
       char b[96];
       std::snprintf(b, sizeof b, "ok %d %.6f\n", job, result.metrics.t_time_s);
       reply = b;
@@ -740,9 +925,9 @@ CampaignReport run_campaign(const robot::Model& model, const CampaignOptions& op
   const CampaignPlan& plan = options.plan;
   ensure_writable_dir(options.out_dir);
   write_plan(options.out_dir, plan);
-  for (int a : plan.approaches) {
+  for (int g = 0; g < std::min(plan.num_groups(), plan.num_jobs()); ++g) {
     std::error_code ec;
-    fs::create_directories(options.out_dir + "/runs/a" + std::to_string(a), ec);
+    fs::create_directories(options.out_dir + "/runs/" + group_name(plan, g), ec);
     if (ec) throw std::runtime_error("cannot create '" + options.out_dir + "/runs': " + ec.message());
   }
 

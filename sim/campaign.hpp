@@ -1,14 +1,18 @@
 #pragma once
 // Campaigns: the paper's comparison (§4.4) as many simulations — the same random tasks for every
 // approach — run in worker processes, sharded over machines if needed, summarised as the paper's
-// Table 2 and Figs. 10 and 11.
+// Table 2 and Figs. 10 and 11. Or adversarial encounters (`--encounters N`, sim/encounter.hpp):
+// the same machinery, summarised per (approach, stop end) group with the contacts while moving.
 //
 // A campaign is its plan (CampaignPlan: everything that determines the results) and a folder:
 //   DIR/campaign.json              the plan; every shard and every resume must match it
 //   DIR/runs/a<A>/run_<NNNN>.json  one finished simulation (metrics.json format), written
-//                                  atomically (temporary file + rename)
-//   DIR/summary.json, summary.md   per approach: mean, std, min and max over the runs present
-//   DIR/runs.csv, fig10.png, fig11.png
+//                                  atomically (temporary file + rename); for encounters
+//                                  DIR/runs/a<A>_<free|initial>/scene_<NNNNN>.json, with the
+//                                  scene's description under "encounter"
+//   DIR/summary.json, summary.md   per approach (encounters: per group): mean, std, min and max
+//                                  over the runs present
+//   DIR/runs.csv, fig10.png, fig11.png (encounters: encounters.png)
 // Job j of the plan is run j / |approaches| with approach approaches[j % |approaches|]; run r uses
 // the random task of seed plan.seed + r (so `dynzone sim --seed <seed + r>` reproduces it). Shard
 // i/N owns the jobs with j mod N = i - 1.
@@ -25,6 +29,7 @@
 
 #include "robot/model.hpp"
 #include "safety/supervisor.hpp"
+#include "sim/encounter.hpp"
 #include "sim/metrics.hpp"
 #include "sim/sim_runner.hpp"
 
@@ -33,6 +38,9 @@
 #include <vector>
 
 namespace dynzone::sim {
+
+/// The most encounters one campaign plans (a week of this machine's two cores).
+inline constexpr int kMaxEncounters = 1'000'000;
 
 struct CampaignPlan {
   int runs = 100;                        ///< Random tasks; every approach runs each of them.
@@ -44,11 +52,26 @@ struct CampaignPlan {
   double max_time_s = 300.0;             ///< Simulated-time limit of each run.
   HumanParams human;
 
+  /// > 0: an encounter campaign (`--encounters N`, sim/encounter.hpp) of N simulations instead of
+  /// the comparison. Its groups are the (approach, stop end) pairs of approaches × stop_ends
+  /// (approach-major); job j is scene j / G (seed + scene) run by group j % G, so every group
+  /// meets the same scenes. `runs`, `stop_end`, `num_waypoints`, `max_time_s` and `human` are
+  /// the comparison's and unused here.
+  int encounters = 0;
+  std::vector<robot::StopEnd> stop_ends{robot::StopEnd::kMinimumJerk, robot::StopEnd::kInitial};
+  EncounterParams encounter;
+
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
-  int num_jobs() const { return runs * static_cast<int>(approaches.size()); }
-  int run_of(int job) const { return job / static_cast<int>(approaches.size()); }
-  int approach_of(int job) const { return approaches[static_cast<size_t>(job) % approaches.size()]; }
+  bool is_encounters() const { return encounters > 0; }
+  int num_groups() const { return static_cast<int>(approaches.size() * (is_encounters() ? stop_ends.size() : 1)); }
+  int num_jobs() const { return is_encounters() ? encounters : runs * num_groups(); }
+  int run_of(int job) const { return job / num_groups(); }
+  int group_of(int job) const { return job % num_groups(); }
+  int approach_of(int job) const { return approaches[static_cast<size_t>(group_of(job)) / (is_encounters() ? stop_ends.size() : 1)]; }
+  robot::StopEnd stop_end_of(int job) const {
+    return is_encounters() ? stop_ends[static_cast<size_t>(group_of(job)) % stop_ends.size()] : stop_end;
+  }
   std::uint64_t task_seed(int run) const { return seed + static_cast<std::uint64_t>(run); }
 
   std::string to_json() const;

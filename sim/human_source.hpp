@@ -23,6 +23,9 @@ struct HumanObservation {
   /// sighting of every tracked person, not grown (the simulated human: the truth).
   safety::HumanCapsules sighted;
   perception::TrackSummary tracks;                       ///< Sources that track people (recorded, live).
+  /// The fastest point of the true person [m/s], for sources that know the truth (encounters);
+  /// NaN otherwise (the tracks' measured speed stands in).
+  double true_speed_mps = std::numeric_limits<double>::quiet_NaN();
   bool has_floor_pose = false;                           ///< The floor pose below is known (simulated human).
   Eigen::Vector2d p_Base_m = Eigen::Vector2d::Zero();    ///< Chest axis on the floor.
   double heading_rad = 0.0;

@@ -63,10 +63,24 @@ bool human_in_workspace(const safety::HumanCapsules& human, double r_ws_m) {
 }
 
 double min_surface_distance_m(const robot::RobotCapsules& robot, const safety::HumanCapsules& human) {
+  // Each capsule lies in the sphere about its axis's middle of radius half-length + radius, so a
+  // pair whose spheres are farther apart than the nearest pair so far cannot be nearer: skipped.
+  std::array<Eigen::Vector3d, safety::kMaxHumanCapsules> centre;
+  std::array<double, safety::kMaxHumanCapsules> reach{};
+  for (int h = 0; h < human.count; ++h) {
+    const safety::Capsule& c = human.capsules[h];
+    centre[h] = 0.5 * (c.axis.a_m + c.axis.b_m);
+    reach[h] = 0.5 * (c.axis.b_m - c.axis.a_m).norm() + c.radius_m;
+  }
   double d = std::numeric_limits<double>::infinity();
   for (const robot::CapsulePose& r : robot) {
     const safety::Capsule rc{safety::Segment{r.a_Base_m, r.b_Base_m}, r.radius_m};
-    for (int h = 0; h < human.count; ++h) d = std::min(d, safety::capsule_distance_m(rc, human.capsules[h]));
+    const Eigen::Vector3d rc_centre = 0.5 * (r.a_Base_m + r.b_Base_m);
+    const double rc_reach = 0.5 * (r.b_Base_m - r.a_Base_m).norm() + r.radius_m;
+    for (int h = 0; h < human.count; ++h) {
+      if ((rc_centre - centre[h]).norm() - rc_reach - reach[h] >= d) continue;
+      d = std::min(d, safety::capsule_distance_m(rc, human.capsules[h]));
+    }
   }
   return d;
 }
@@ -211,6 +225,7 @@ std::string metrics_to_json(const RunInfo& info, const SimMetrics& m) {
   nlohmann::ordered_json j;
   j["approach"] = info.approach;
   j["solver"] = info.solver;
+  j["stop_end"] = info.stop_end;
   j["task"] = info.task;
   j["seed"] = info.seed;
   j["run"] = info.run;
@@ -294,6 +309,8 @@ void metrics_from_json(const std::string& text, const std::string& where, RunInf
       field = key;
       return j.contains(key) ? j.at(key).get<int>() : 0;
     };
+    field = "stop_end";
+    info.stop_end = j.contains("stop_end") ? j.at("stop_end").get<std::string>() : "free";
     m.stops_per_min = optional_num("stops_per_min", 0.0);
     m.stops_for_person = optional_int("stops_for_person");
     m.stops_for_input = optional_int("stops_for_input");

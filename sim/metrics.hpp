@@ -183,6 +183,7 @@ double min_surface_distance_m(const robot::RobotCapsules& robot, const safety::H
 struct RunInfo {
   int approach = 1;
   std::string solver = "exact";
+  std::string stop_end = "free";  ///< robot::to_string(StopEnd).
   std::string task;             ///< "random" or the scenario's name.
   std::int64_t seed = -1;       ///< The random task's seed; -1 for a scenario.
   int run = -1;                 ///< Index within a campaign; -1 for a single simulation.

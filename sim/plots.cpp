@@ -94,6 +94,10 @@ const std::vector<Column>& run_columns() {
     c.push_back({"min_distance_m", [](const RunRecord& r) { return r.metrics.min_distance_m; }});
     c.push_back({"contacts_while_moving", [](const RunRecord& r) { return double(r.metrics.contacts_while_moving); }});
     c.push_back({"tracking_rms_rad", [](const RunRecord& r) { return r.metrics.tracking_rms_rad; }});
+    c.push_back({"stop_end_initial", [](const RunRecord& r) { return r.info.stop_end == "initial" ? 1.0 : 0.0; }});
+    c.push_back({"stops_per_min", [](const RunRecord& r) { return r.metrics.stops_per_min; }});
+    c.push_back({"contacts_fast_human", [](const RunRecord& r) { return double(r.metrics.contacts_fast_human); }});
+    c.push_back({"t_time_finished_s", [](const RunRecord& r) { return r.metrics.finished ? r.metrics.t_time_s : NAN; }});
     return c;
   }();
   return columns;
@@ -106,39 +110,44 @@ int column_number(const std::string& name) {
   throw std::logic_error("runs.csv has no column " + name);
 }
 
-bool defined(const std::vector<RunRecord>& runs, int approach, int column) {
+bool defined(const std::vector<RunRecord>& runs, const RunGroup& group, int column) {
   for (const RunRecord& r : runs)
-    if (r.info.approach == approach && std::isfinite(run_columns()[column - 1].value(r))) return true;
+    if (group.member(r) && std::isfinite(run_columns()[column - 1].value(r))) return true;
   return false;
 }
 
-/// One panel of box plots. With one column: a box per approach at x = 1..n, the approaches as x
-/// labels. With several: a group per column at x = 1..groups (`labels`), a box per approach in
-/// each group, the approaches in the key. The statistics come from box_stats() and are appended to
+std::vector<RunGroup> approach_groups(const std::vector<int>& approaches) {
+  std::vector<RunGroup> g;
+  for (int a : approaches) g.push_back({"(" + std::to_string(a) + ")", [a](const RunRecord& r) { return r.info.approach == a; }});
+  return g;
+}
+
+/// One panel of box plots. With one column: a box per group at x = 1..n, the groups as x
+/// labels. With several: a cluster per column at x = 1..clusters (`labels`), a box per group in
+/// each, the groups in the key. The statistics come from box_stats() and are appended to
 /// `data` as data blocks ($box<id>, $out<id>; `id` counts them through a script), to be written
 /// before the multiplot. Boxes without a defined value are left out.
-std::string box_panel(const std::vector<RunRecord>& runs, const std::vector<int>& approaches, const std::vector<std::string>& columns,
+std::string box_panel(const std::vector<RunRecord>& runs, const std::vector<RunGroup>& groups, const std::vector<std::string>& columns,
                       const std::vector<std::string>& labels, int& id, std::ostringstream& data) {
-  const bool grouped = columns.size() > 1;
-  const size_t n = approaches.size(), groups = grouped ? columns.size() : n;
-  const double width = grouped ? 0.8 / static_cast<double>(n) : 0.5;
+  const bool clustered = columns.size() > 1;
+  const size_t n = groups.size(), clusters = clustered ? columns.size() : n;
+  const double width = clustered ? 0.8 / static_cast<double>(n) : 0.5;
   std::ostringstream s, plot;
-  s << "set xrange [0.4:" << groups + 0.6 << "]\nset boxwidth " << (grouped ? 0.9 * width : width) << "\nset xtics (";
-  for (size_t g = 0; g < groups; ++g)
-    s << (g ? ", " : "") << quoted(grouped ? labels[g] : "(" + std::to_string(approaches[g]) + ")") << " " << g + 1;
+  s << "set xrange [0.4:" << clusters + 0.6 << "]\nset boxwidth " << (clustered ? 0.9 * width : width) << "\nset xtics (";
+  for (size_t g = 0; g < clusters; ++g) s << (g ? ", " : "") << quoted(clustered ? labels[g] : groups[g].label) << " " << g + 1;
   s << ")\n";
   std::vector<bool> titled(n, false);
   int elements = 0;
   for (size_t g = 0; g < columns.size(); ++g) {
     const int col = column_number(columns[g]);
     for (size_t i = 0; i < n; ++i) {
-      if (!defined(runs, approaches[i], col)) continue;
+      if (!defined(runs, groups[i], col)) continue;
       std::vector<double> values;
       for (const RunRecord& r : runs)
-        if (r.info.approach == approaches[i]) values.push_back(run_columns()[col - 1].value(r));
+        if (groups[i].member(r)) values.push_back(run_columns()[col - 1].value(r));
       const BoxStats b = box_stats(values);
-      const double x = grouped ? static_cast<double>(g + 1) + (static_cast<double>(i) - 0.5 * static_cast<double>(n - 1)) * width
-                               : static_cast<double>(i + 1);
+      const double x = clustered ? static_cast<double>(g + 1) + (static_cast<double>(i) - 0.5 * static_cast<double>(n - 1)) * width
+                                 : static_cast<double>(i + 1);
       const int k = id++;
       data << "$box" << k << " << EOD\n" << x << " " << b.q1 << " " << b.whisker_low << " " << b.whisker_high << " " << b.q3 << " "
            << b.median << "\nEOD\n$out" << k << " << EOD\n";
@@ -146,7 +155,7 @@ std::string box_panel(const std::vector<RunRecord>& runs, const std::vector<int>
       data << (b.outliers.empty() ? "NaN NaN\n" : "") << "EOD\n";
       const std::string colour = std::string("lc rgb '") + kColours[i % 7] + "'";
       plot << (elements++ ? ", \\\n     " : "plot ") << "$box" << k << " using 1:2:3:4:5 with candlesticks whiskerbars 0.5 " << colour
-           << " fs solid 0.35 border lc rgb 'black' " << (grouped && !titled[i] ? "title '(" + std::to_string(approaches[i]) + ")'" : "notitle")
+           << " fs solid 0.35 border lc rgb 'black' " << (clustered && !titled[i] ? "title " + quoted(groups[i].label) : "notitle")
            << ", \\\n     $box" << k << " using 1:6:6:6:6 with candlesticks lc rgb 'black' lw 1.5 notitle"
            << ", \\\n     $out" << k << " using 1:2 with points pt 7 ps 0.4 " << colour << " notitle";
       titled[i] = true;
@@ -268,9 +277,10 @@ std::string runs_csv(const std::vector<RunRecord>& runs) {
 
 std::string write_campaign_plots(const std::string& dir, const std::vector<RunRecord>& runs, const std::vector<int>& approaches,
                                  const robot::Vector7d& tau_max_Nm) {
-  std::vector<int> dynamic;
+  std::vector<int> dynamic_approaches;
   for (int a : approaches)
-    if (a != 3) dynamic.push_back(a);
+    if (a != 3) dynamic_approaches.push_back(a);
+  const std::vector<RunGroup> all = approach_groups(approaches), dynamic = approach_groups(dynamic_approaches);
   const RunRecord* approach3 = nullptr;
   for (const RunRecord& r : runs)
     if (r.info.approach == 3) {
@@ -297,12 +307,12 @@ std::string write_campaign_plots(const std::string& dir, const std::vector<RunRe
                         data)
            << "unset key\n";
   }
-  panels << "set title '(c) T-TIME'\nset ylabel 'T-TIME [s]'\nset yrange [0:*]\n" << box_panel(runs, approaches, {"t_time_s"}, {}, id, data)
+  panels << "set title '(c) T-TIME'\nset ylabel 'T-TIME [s]'\nset yrange [0:*]\n" << box_panel(runs, all, {"t_time_s"}, {}, id, data)
          << "set title '(d) R-IDLE'\nset ylabel 'R-IDLE [%]'\nset yrange [0:105]\n"
-         << box_panel(runs, approaches, {"r_idle_pct"}, {}, id, data)
-         << "set title '(e) C-ACT-WS'\nset ylabel 'C-ACT-WS [%]'\n" << box_panel(runs, approaches, {"c_act_ws_pct"}, {}, id, data)
+         << box_panel(runs, all, {"r_idle_pct"}, {}, id, data)
+         << "set title '(e) C-ACT-WS'\nset ylabel 'C-ACT-WS [%]'\n" << box_panel(runs, all, {"c_act_ws_pct"}, {}, id, data)
          << "set title '(f) R-STOPS'\nset ylabel 'R-STOPS [no.]'\nset yrange [0:*]\n"
-         << box_panel(runs, approaches, {"r_stops"}, {}, id, data)
+         << box_panel(runs, all, {"r_stops"}, {}, id, data)
          << "unset multiplot\n";
   write_text(dir + "/fig10.gp", "# The paper's Fig. 10 (written by dynzone campaign): box statistics inline, the values in runs.csv.\n"
                                 "set terminal pngcairo size 1500," + std::to_string(panels_ab ? 1000 : 700) +
@@ -313,11 +323,11 @@ std::string write_campaign_plots(const std::string& dir, const std::vector<RunRe
            << "set key outside bottom center horizontal\n"
            << "set ylabel '|tau| [Nm]'\nset title 'joints 1-4'\nset yrange [0:" << 1.1 * tau_max_Nm[0] << "]\n"
            << "set arrow 1 from 0.4, " << tau_max_Nm[0] << " to 4.6, " << tau_max_Nm[0] << " nohead dt 2 lc rgb 'black' front\n"
-           << box_panel(runs, approaches, {"tau_stop_max1_Nm", "tau_stop_max2_Nm", "tau_stop_max3_Nm", "tau_stop_max4_Nm"},
+           << box_panel(runs, all, {"tau_stop_max1_Nm", "tau_stop_max2_Nm", "tau_stop_max3_Nm", "tau_stop_max4_Nm"},
                         {"joint 1", "joint 2", "joint 3", "joint 4"}, id, data11)
            << "unset arrow 1\nset title 'joints 5-7'\nset yrange [0:" << 1.1 * tau_max_Nm[4] << "]\n"
            << "set arrow 2 from 0.4, " << tau_max_Nm[4] << " to 3.6, " << tau_max_Nm[4] << " nohead dt 2 lc rgb 'black' front\n"
-           << box_panel(runs, approaches, {"tau_stop_max5_Nm", "tau_stop_max6_Nm", "tau_stop_max7_Nm"}, {"joint 5", "joint 6", "joint 7"},
+           << box_panel(runs, all, {"tau_stop_max5_Nm", "tau_stop_max6_Nm", "tau_stop_max7_Nm"}, {"joint 5", "joint 6", "joint 7"},
                         id, data11)
            << "unset multiplot\n";
   write_text(dir + "/fig11.gp", "# The paper's Fig. 11: the largest |tau_i| while braking, per joint and approach; box statistics inline.\n"
@@ -327,6 +337,45 @@ std::string write_campaign_plots(const std::string& dir, const std::vector<RunRe
   std::string warning = run_gnuplot(dir, "fig10.gp");
   if (warning.empty()) warning = run_gnuplot(dir, "fig11.gp");
   return warning;
+}
+
+std::string write_encounter_plots(const std::string& dir, const std::vector<RunRecord>& runs, const std::vector<RunGroup>& groups,
+                                  double v_h_mps) {
+  std::ostringstream data, panels;
+  int id = 0;
+  // (a) the contacts per group: bars, the human within v_h and faster apart, the counts on top.
+  data << "$contacts << EOD\n";
+  int most = 0;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    int within = 0, fast = 0;
+    for (const RunRecord& r : runs)
+      if (groups[g].member(r)) within += r.metrics.contacts_while_moving, fast += r.metrics.contacts_fast_human;
+    most = std::max({most, within, fast});
+    data << g + 1 << " " << within << " " << fast << "\n";
+  }
+  data << "EOD\n";
+  panels << "set multiplot layout 2,2 title " << quoted("Encounters: " + std::to_string(runs.size()) + " simulations") << "\n"
+         << "set title '(a) contacts while moving'\nset ylabel 'contacts [no.]'\nset yrange [0:" << std::max(1, most) * 1.25 << "]\n"
+         << "set xrange [0.4:" << groups.size() + 0.6 << "]\nset xtics (";
+  for (size_t g = 0; g < groups.size(); ++g) panels << (g ? ", " : "") << quoted(groups[g].label) << " " << g + 1;
+  char fast_title[96];
+  std::snprintf(fast_title, sizeof fast_title, "human faster than v_h = %.1f m/s (outside the assumption)", v_h_mps);
+  panels << ")\nset key top left\nset boxwidth 0.35\nset style fill solid 0.6 border lc rgb 'black'\n"
+         << "plot $contacts using ($1-0.18):2 with boxes lc rgb '" << kColours[1] << "' title 'human within v_h', \\\n"
+         << "     $contacts using ($1+0.18):3 with boxes lc rgb '" << kColours[3] << "' title " << quoted(fast_title) << ", \\\n"
+         << "     $contacts using ($1-0.18):2:(sprintf('%d', $2)) with labels offset 0, 0.7 notitle, \\\n"
+         << "     $contacts using ($1+0.18):3:(sprintf('%d', $3)) with labels offset 0, 0.7 notitle\n"
+         << "unset key\nset style fill empty\nset autoscale y\n"
+         << "set title '(b) stops per minute'\nset ylabel 'stops / min'\nset yrange [0:*]\n"
+         << box_panel(runs, groups, {"stops_per_min"}, {}, id, data)
+         << "set title '(c) T-TIME (finished encounters)'\nset ylabel 'T-TIME [s]'\n"
+         << box_panel(runs, groups, {"t_time_finished_s"}, {}, id, data)
+         << "set title '(d) R-IDLE'\nset ylabel 'R-IDLE [%]'\nset yrange [0:105]\n"
+         << box_panel(runs, groups, {"r_idle_pct"}, {}, id, data) << "unset multiplot\n";
+  write_text(dir + "/encounters.gp", "# Encounter campaign (written by dynzone campaign --encounters): box statistics inline, the values in runs.csv.\n"
+                                     "set terminal pngcairo size 1400,900 font 'Sans,10'\nset output 'encounters.png'\n" + box_style() +
+                                         data.str() + panels.str());
+  return run_gnuplot(dir, "encounters.gp");
 }
 
 }  // namespace dynzone::sim

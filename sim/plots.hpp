@@ -11,6 +11,9 @@
 //   fig10.png a campaign, the paper's Fig. 10: box plots of the RMS stop time and zone radii
 //             (Approach 3 omitted, its fixed values in the title, as in the paper), T-TIME, R-IDLE,
 //             C-ACT-WS and R-STOPS per approach.
+//   encounters.png an encounter campaign: contacts while moving per (approach, stop end) group,
+//             the human within v_h and faster apart; box plots of stops per minute, T-TIME and
+//             R-IDLE per group.
 //   fig11.png a campaign, the paper's Fig. 11: box plots of the largest |tau_i| while braking per
 //             joint and approach, limits dashed.
 // Box plots as the paper describes them: the median, the quartiles, whiskers to the most extreme
@@ -21,6 +24,7 @@
 #include "robot/model.hpp"
 #include "sim/metrics.hpp"
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -43,6 +47,12 @@ struct BoxStats {
 };
 BoxStats box_stats(const std::vector<double>& values);
 
+/// Runs drawn together (one box per group): a label and which runs belong.
+struct RunGroup {
+  std::string label;
+  std::function<bool(const RunRecord&)> member;
+};
+
 /// runs.csv: one row per run, the columns fig10 and fig11 read (NaN for an undefined value).
 std::string runs_csv(const std::vector<RunRecord>& runs);
 
@@ -50,5 +60,9 @@ std::string runs_csv(const std::vector<RunRecord>& runs);
 /// value (e.g. torques of an approach that never stopped) are left out. Same return convention.
 std::string write_campaign_plots(const std::string& dir, const std::vector<RunRecord>& runs, const std::vector<int>& approaches,
                                  const robot::Vector7d& tau_max_Nm);
+
+/// encounters.png from the runs of an encounter campaign (runs.csv beside it). Same return convention.
+std::string write_encounter_plots(const std::string& dir, const std::vector<RunRecord>& runs, const std::vector<RunGroup>& groups,
+                                  double v_h_mps);
 
 }  // namespace dynzone::sim

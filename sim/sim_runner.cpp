@@ -218,25 +218,47 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
   HumanObservation observed;
   robot::JointState measured;
   double too_fast_until_s = -1.0;
+  const bool inject_lateness = static_cast<bool>(options.cycle_lateness_s);
+  if (inject_lateness && options.realtime)
+    throw std::invalid_argument("late cycles are injected on the simulated clock only; a real-time session measures its lateness");
+  long next_cycle = 0;         // the next supervisor cycle to run
+  long next_cycle_step = 0;    // the step it runs at: its due step plus its injected lateness
+  bool next_cycle_timed = !inject_lateness;
   const auto clock_begin = std::chrono::steady_clock::now();   // session time 0 on the wall clock (realtime)
   for (long k = 0;; ++k) {
     const double t = static_cast<double>(k) * config.dt_s;
-    double late_s = 0.0;
+    double wall_late_s = 0.0;
     if (options.realtime) {
       const auto due = clock_begin + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t));
       std::this_thread::sleep_until(due);
-      late_s = std::max(0.0, std::chrono::duration<double>(std::chrono::steady_clock::now() - due).count());
+      wall_late_s = std::max(0.0, std::chrono::duration<double>(std::chrono::steady_clock::now() - due).count());
     }
     measured.q_rad = plant.q_rad();
     measured.qd_radps = plant.qd_radps();
     human.observe(t, observed);
-    const bool cycle = k % per_cycle == 0;
-    const safety::CycleOutput* out_ptr = nullptr;
-    if (cycle) {
-      const safety::CycleOutput& out = supervisor.step(t, measured, observed.input, late_s);
-      out_ptr = &out;
+
+    // The cycles whose time has come (more than one when late cycles catch up).
+    robot::JointState ref = supervisor.reference(t);
+    robot::TrackingCommand cmd = controller.torque(ref, measured.q_rad, measured.qd_radps);
+    bool end = false;
+    while (!end) {
+      const long due_step = next_cycle * per_cycle;
+      if (!next_cycle_timed) {
+        const double late_s = options.cycle_lateness_s(next_cycle);
+        if (!(late_s >= 0.0) || !std::isfinite(late_s))
+          throw std::invalid_argument("cycle " + std::to_string(next_cycle) + ": injected lateness " + num(late_s) + " s must be >= 0");
+        next_cycle_step = due_step + std::lround(late_s / config.dt_s);
+        next_cycle_timed = true;
+      }
+      if (k < (inject_lateness ? next_cycle_step : due_step)) break;
+      const double t0 = static_cast<double>(due_step) * config.dt_s;
+      const double late_s = inject_lateness ? static_cast<double>(k - due_step) * config.dt_s : wall_late_s;
+      ++next_cycle;
+      next_cycle_timed = !inject_lateness;
+
+      const safety::CycleOutput& out = supervisor.step(t0, measured, observed.input, late_s);
       CycleSample c;
-      c.t_s = t;
+      c.t_s = t0;
       c.state = out.state;
       c.status = out.status;
       c.stop_engaged = out.stop_engaged;
@@ -256,12 +278,9 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
       c.min_distance_m = out.check.min_distance_m;
       c.zone_clearance_m = out.check.zone_clearance_m;
       series.cycles.push_back(c);
-    }
 
-    const robot::JointState ref = supervisor.reference(t);
-    const robot::TrackingCommand cmd = controller.torque(ref, measured.q_rad, measured.qd_radps);
-    if (cycle) {
-      const safety::CycleOutput& out = *out_ptr;
+      ref = supervisor.reference(t);
+      cmd = controller.torque(ref, measured.q_rad, measured.qd_radps);
       const size_t n_events = series.events.size();
       events.on_cycle(out, observed, series.events);
       if (options.observer) {
@@ -269,19 +288,19 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
         for (size_t e = n_events; e < series.events.size(); ++e) options.observer->on_event(series.events[e]);
       }
       EndReason reason = EndReason::kFinished;
-      bool end = true;
+      end = true;
       if (out.state == safety::SupervisorState::kFinished) reason = EndReason::kFinished;
       else if (k >= max_steps) reason = EndReason::kTimeLimit;
-      else if (t >= source_end_s) reason = EndReason::kSourceEnded;
+      else if (t0 >= source_end_s) reason = EndReason::kSourceEnded;
       else if (options.interrupt && options.interrupt->load(std::memory_order_relaxed)) reason = EndReason::kInterrupted;
       else end = false;
       if (end) {
-        series.t_end_s = t;
+        series.t_end_s = t0;
         series.finished = reason == EndReason::kFinished;
         series.end_reason = reason;
-        break;
       }
     }
+    if (end) break;
     ControlSample s;
     s.t_s = t;
     s.q_rad = measured.q_rad;
@@ -295,8 +314,8 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
       s.tracking_error_m = std::max({s.tracking_error_m, (at[c].a_Base_m - wanted[c].a_Base_m).norm(), (at[c].b_Base_m - wanted[c].b_Base_m).norm()});
     s.min_distance_m = min_surface_distance_m(at, observed.sighted);
     s.human_in_workspace = human_in_workspace(observed.sighted, config.metrics.r_ws_m);
-    s.human_speed_mps = observed.tracks.fastest_mps;
-    if (observed.tracks.fastest_mps > config.supervisor.separation.v_human_mps) too_fast_until_s = t + 1.0;
+    s.human_speed_mps = std::isnan(observed.true_speed_mps) ? observed.tracks.fastest_mps : observed.true_speed_mps;
+    if (s.human_speed_mps > config.supervisor.separation.v_human_mps) too_fast_until_s = t + 1.0;
     s.human_too_fast = t < too_fast_until_s;
     if (observed.has_floor_pose) {
       s.human_p_Base_m = observed.p_Base_m;

@@ -22,7 +22,8 @@
 // the supervisor's wall-clock compute_time_s is not recorded). With SessionOptions::realtime each
 // step waits for its time on the steady clock; how late each cycle starts is measured, reported
 // to the observer and passed to the supervisor, which treats a late cycle as a missed deadline
-// when its params enforce deadlines (live). Not thread-safe with the Ipopt solver (MUMPS); run
+// when its params enforce deadlines (live). On the simulated clock, late cycles can be injected
+// (SessionOptions::cycle_lateness_s: the encounter campaign). Not thread-safe with the Ipopt solver (MUMPS); run
 // simulations in separate processes (sim/campaign.hpp).
 
 #include "robot/model.hpp"
@@ -34,6 +35,7 @@
 #include "sim/simulated_human.hpp"
 
 #include <atomic>
+#include <functional>
 #include <string>
 
 namespace dynzone::sim {
@@ -76,6 +78,12 @@ struct SessionOptions {
   SessionObserver* observer = nullptr;         ///< Optional.
   bool realtime = false;                       ///< Pace the session to the steady clock (see the top).
   const std::atomic<bool>* interrupt = nullptr; ///< When it becomes true the session ends at the next cycle.
+  /// Simulated clock only (late cycles of a real-time thread, injected): how late cycle n = 0, 1, …
+  /// starts [s], rounded to whole control steps, >= 0. A late cycle runs at its due time plus
+  /// that, on the measured state and the human of then, and the supervisor is told how late it
+  /// is; the robot follows the previous reference meanwhile. Cycles that fall due in between run
+  /// right after it, each as late as it then is (a thread catching up). Empty: every cycle on time.
+  std::function<double(long cycle)> cycle_lateness_s;
 };
 
 /// Runs one session with `human` as the human source. The task's first way point is the start

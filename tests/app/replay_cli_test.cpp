@@ -270,9 +270,19 @@ TEST(Live, StopsWithoutSkeletonsAndGoesWhenTheyArrive) {
   EXPECT_EQ(events[0]["kind"], "stale_input") << out;
   EXPECT_EQ(events[0]["text"], "no human data: human unknown");
   EXPECT_EQ(events[0]["t_s"].get<double>(), 0.0);
-  bool restarted = false;
-  for (const auto& e : events) restarted |= e["kind"] == "restart" && e["t_s"].get<double>() > 1.0;
+  bool restarted = false, late = false;
+  for (const auto& e : events) {
+    restarted |= e["kind"] == "restart" && e["t_s"].get<double>() > 1.0;
+    late |= e["text"].get<std::string>().rfind("deadline missed", 0) == 0;
+  }
+#ifdef DYNZONE_SANITIZE
+  // The sanitizer build runs slower than the 1 kHz real-time loop: its cycles are late beyond the
+  // allowance, and a robot whose cycles are late must not restart. That much is checked there.
+  if (!restarted) EXPECT_TRUE(late) << "stayed stopped without a missed deadline:\n" << out;
+#else
   EXPECT_TRUE(restarted) << out;
+  (void)late;
+#endif
   EXPECT_NE(out.find("skeletons: "), std::string::npos) << out;
   EXPECT_EQ(out.find("skeletons: 0 received"), std::string::npos) << out;
 }

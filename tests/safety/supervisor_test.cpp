@@ -178,7 +178,7 @@ TEST(Supervisor, StaysStoppedWhileInputIsBad) {
 
 TEST(Supervisor, MissedDeadlineStops) {
   SupervisorParams p;
-  p.enforce_deadline = true;
+  p.deadline = DeadlineRule::kLatenessAndCompute;
   p.deadline_s = 1e-9;   // no cycle can meet it
   Supervisor sup(panda(), table1(), p);
   const CycleOutput& out = sup.step(1.0, table1().at(1.0), person_at(5.0, 0.0));
@@ -190,7 +190,7 @@ TEST(Supervisor, LateCycleStopsLikeASlowOne) {
   // A deadline no cycle's own computation comes near (the sanitizer build is slow), so only the
   // lateness decides.
   SupervisorParams p;
-  p.enforce_deadline = true;
+  p.deadline = DeadlineRule::kLatenessAndCompute;
   p.deadline_s = 1.0;
   Supervisor on_time(panda(), table1(), p), late(panda(), table1(), p);
   EXPECT_EQ(on_time.step(1.0, table1().at(1.0), person_at(5.0, 0.0), 0.5).status, CycleStatus::kOk);
@@ -230,7 +230,7 @@ TEST(Supervisor, ACycleLateWithinTheAllowanceEngagesTheStopItsZonesCovered) {
   // A deadline and allowance far above any cycle's own computation (the sanitizer build is slow),
   // so only the lateness decides.
   SupervisorParams p;
-  p.enforce_deadline = true;
+  p.deadline = DeadlineRule::kLatenessAndCompute;
   p.deadline_s = 0.5;
   p.late_allowance_s = 0.3;
   Supervisor sup(panda(), table1(), p);

@@ -5,8 +5,9 @@ dynzone_add_test(sim_simulated_human_test SOURCES simulated_human_test.cpp LIBS 
 dynzone_add_test(sim_runner_test SOURCES sim_runner_test.cpp LIBS dynzone_sim dynzone_robot)
 dynzone_add_test(sim_campaign_test SOURCES campaign_test.cpp LIBS dynzone_sim nlohmann_json::nlohmann_json)
 # The campaign tests start the dynzone binary (worker processes, interruptions): build it first.
-dynzone_add_test(sim_cli_test SOURCES sim_cli_test.cpp LIBS dynzone_app)
+dynzone_add_test(sim_cli_test SOURCES sim_cli_test.cpp LIBS dynzone_app nlohmann_json::nlohmann_json)
 add_dependencies(sim_cli_test dynzone)
 dynzone_add_test(sim_recorded_human_test SOURCES recorded_human_test.cpp LIBS dynzone_sim dynzone_perception)
 dynzone_add_test(sim_replay_golden_test SOURCES replay_golden_test.cpp LIBS dynzone_sim dynzone_perception nlohmann_json::nlohmann_json)
 dynzone_add_test(sim_tracker_faults_test SOURCES tracker_faults_test.cpp LIBS dynzone_sim dynzone_perception)
+dynzone_add_test(sim_encounter_test SOURCES encounter_test.cpp LIBS dynzone_sim dynzone_perception)

@@ -109,6 +109,36 @@ TEST(Campaign, PlanJsonRoundTripAndStrictReading) {
   EXPECT_THROW(CampaignPlan::from_json("[", "x"), std::runtime_error);
 }
 
+TEST(Campaign, EncounterPlanJsonRoundTripAndGroups) {
+  CampaignPlan p;
+  p.encounters = 14;
+  p.approaches = {2, 3};
+  p.seed = 40;
+  p.encounter.fast_one_in = 7.0;
+  const std::string text = p.to_json();
+  EXPECT_EQ(CampaignPlan::from_json(text, "x").to_json(), text);
+  EXPECT_NE(text.find("\"stop_ends\""), std::string::npos);
+  EXPECT_EQ(CampaignPlan().to_json().find("encounters"), std::string::npos) << "a comparison's plan reads as before";
+  EXPECT_EQ(p.num_groups(), 4);
+  EXPECT_EQ(p.num_jobs(), 14);
+  // Job j: scene j / 4, group j % 4 = (approach, stop end), approach-major.
+  EXPECT_EQ(p.run_of(5), 1);
+  EXPECT_EQ(p.approach_of(5), 2);
+  EXPECT_EQ(p.stop_end_of(5), robot::StopEnd::kInitial);
+  EXPECT_EQ(p.approach_of(6), 3);
+  EXPECT_EQ(p.stop_end_of(6), robot::StopEnd::kMinimumJerk);
+  EXPECT_EQ(p.task_seed(p.run_of(13)), 43u);
+  CampaignPlan bad = p;
+  bad.stop_ends = {robot::StopEnd::kInitial, robot::StopEnd::kInitial};
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad = p;
+  bad.encounters = -1;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad = p;
+  bad.encounter.after_script_s = 0.0;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+}
+
 TEST(Campaign, ShardsPartitionTheJobs) {
   EXPECT_EQ(Shard::parse("2/3").index, 2);
   EXPECT_EQ(Shard::parse("2/3").count, 3);

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 
 namespace dynzone::sim {
 namespace {
@@ -162,6 +163,24 @@ TEST(Metrics, SurfaceDistanceIsTheSmallestPair) {
   robot[2].a_Base_m.x() = robot[2].b_Base_m.x() = 0.5;   // the nearest one to a human at x = 1.2
   const safety::HumanCapsules h = one_capsule({1.2, 0, 0.2}, {1.2, 0, 1.6}, 0.25);
   EXPECT_NEAR(min_surface_distance_m(robot, h), 1.2 - 0.5 - 0.1 - 0.25, 1e-12);
+}
+
+TEST(Metrics, SurfaceDistanceEqualsTheBruteForceMinimumOverEveryPair) {
+  // The pruned search against every pair, on random capsules near and far (seeded).
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.5, 1.5), radius(0.0, 0.3);
+  for (int trial = 0; trial < 2000; ++trial) {
+    robot::RobotCapsules robot{};
+    for (auto& c : robot) c = {Eigen::Vector3d(u(rng), u(rng), u(rng)), Eigen::Vector3d(u(rng), u(rng), u(rng)), radius(rng)};
+    safety::HumanCapsules h;
+    h.count = 1 + trial % safety::kMaxHumanCapsules;
+    for (int k = 0; k < h.count; ++k)
+      h.capsules[k] = {{Eigen::Vector3d(u(rng), u(rng), u(rng)) * (1 + trial % 3), Eigen::Vector3d(u(rng), u(rng), u(rng))}, radius(rng)};
+    double brute = std::numeric_limits<double>::infinity();
+    for (const auto& r : robot)
+      for (int k = 0; k < h.count; ++k) brute = std::min(brute, safety::capsule_distance_m({{r.a_Base_m, r.b_Base_m}, r.radius_m}, h.capsules[k]));
+    ASSERT_EQ(min_surface_distance_m(robot, h), brute) << "trial " << trial;
+  }
 }
 
 TEST(Metrics, JsonRoundTripIsBitExact) {

@@ -7,6 +7,8 @@
 #include "app/cli.hpp"
 #include "tests/support/cli.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -109,6 +111,9 @@ TEST(SimCli, BadInputIsAClearErrorAndANonZeroExit) {
   expect_error(run_cli({"campaign", "--jobs", "0", "--out", tmp / "c"}), "--jobs = 0 must be >= 1");
   expect_error(run_cli({"campaign", "--runs", "1", "--out", "/dev/null/campaign"}), "cannot create the output folder");
   expect_error(run_cli({"campaign", "merge", tmp / "nothing"}), "is not a campaign folder (no campaign.json)");
+  expect_error(run_cli({"campaign", "--encounters", "0", "--out", tmp / "c"}), "--encounters 0 must be in [1, 1000000]");
+  expect_error(run_cli({"campaign", "--encounters", "-3", "--out", tmp / "c"}), "--encounters -3 must be in");
+  expect_error(run_cli({"campaign", "--encounters", "4", "--runs", "3", "--out", tmp / "c"}), "excludes");
   EXPECT_FALSE(fs::exists(tmp / "c")) << "nothing is created for a bad command";
 }
 
@@ -161,6 +166,54 @@ TEST(SimCli, CampaignSummaryIsTheSameWithAnyJobsAndSharding) {
   r = run_binary(tmp, with({"--out", tmp / "A"}));
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("6 simulations (6 already done, 0 run now, 0 failed)"), std::string::npos) << r.out;
+}
+
+TEST(SimCli, EncounterCampaignCountsContactsPerGroupAndResumes) {
+  const TempDir tmp;
+  const std::vector<std::string> plan = {"campaign", "--encounters", "4", "--approaches", "1", "--seed", "3", "--no-plots"};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = plan;
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  Result r = run_binary(tmp, with({"--jobs", "2", "--out", tmp / "A"}));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| Group | encounters | contacts while moving |"), std::string::npos) << r.out;
+  EXPECT_EQ(count_runs(tmp / "A"), 4);
+  EXPECT_TRUE(fs::exists(tmp / "A/runs/a1_free/scene_00000.json"));
+  EXPECT_TRUE(fs::exists(tmp / "A/runs/a1_initial/scene_00001.json"));
+  const std::string reference = read(tmp / "A/summary.json");
+  const nlohmann::json s = nlohmann::json::parse(reference);
+  EXPECT_EQ(s["complete"], true);
+  EXPECT_TRUE(s["contacts_while_moving"].is_number_integer());
+  EXPECT_TRUE(s["contacts_fast_human"].is_number_integer());
+  ASSERT_EQ(s["groups"].size(), 2u);
+  for (const auto& g : s["groups"]) {
+    EXPECT_EQ(g["approach"], 1);
+    EXPECT_EQ(g["encounters"], 2);
+    EXPECT_TRUE(g["contacts_while_moving"].is_number_integer());
+    EXPECT_EQ(g["contacts_while_moving"], 0) << g;
+    EXPECT_TRUE(g["contacts_fast_human"].is_number_integer());
+    EXPECT_TRUE(g["stops_per_min"]["mean"].is_number());
+  }
+  EXPECT_EQ(s["groups"][0]["stop_end"], "free");
+  EXPECT_EQ(s["groups"][1]["stop_end"], "initial");
+  const nlohmann::json run = nlohmann::json::parse(read(tmp / "A/runs/a1_initial/scene_00000.json"));
+  EXPECT_EQ(run["task"], "encounter");
+  EXPECT_EQ(run["stop_end"], "initial");
+  EXPECT_EQ(run["encounter"]["seed"], 3);
+
+  // The same summary with one worker, and a resume runs nothing.
+  ASSERT_EQ(run_binary(tmp, with({"--jobs", "1", "--out", tmp / "B"})).code, 0);
+  EXPECT_EQ(read(tmp / "B/summary.json"), reference);
+  r = run_binary(tmp, with({"--out", tmp / "A"}));
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("4 simulations (4 already done, 0 run now, 0 failed)"), std::string::npos) << r.out;
+  // One stop end asked for: one group.
+  ASSERT_EQ(run_binary(tmp, {"campaign", "--encounters", "1", "--approaches", "3", "--stop-end", "initial", "--no-plots", "--out", tmp / "C"}).code, 0);
+  const nlohmann::json c = nlohmann::json::parse(read(tmp / "C/summary.json"));
+  ASSERT_EQ(c["groups"].size(), 1u);
+  EXPECT_EQ(c["groups"][0]["stop_end"], "initial");
 }
 
 TEST(SimCli, InterruptedCampaignKeepsFinishedRunsAndResumes) {

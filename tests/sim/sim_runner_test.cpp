@@ -86,6 +86,48 @@ TEST(SimRunner, NoContactWhileMovingOnCampaignRun16) {
   EXPECT_EQ(r.metrics.contacts_while_moving, 0);
 }
 
+TEST(SimRunner, InjectedLateCyclesRunLateCatchUpAndStopBeyondTheAllowance) {
+  SimConfig c = config(1);
+  c.human.path.centre_Base_m = {100.0, 0.0};   // nobody near: only the lateness can stop the robot
+  c.max_time_s = 1.0;
+  c.supervisor.late_allowance_s = 0.010;
+  c.supervisor.deadline = safety::DeadlineRule::kLateness;
+  c.supervisor.deadline_s = 0.005;
+  const SimulatedHuman human(c.human);
+  auto run = [&](double late_100_s) {
+    SimulatedHumanSource source(human);
+    SessionOptions o;
+    o.cycle_lateness_s = [late_100_s](long cycle) { return cycle == 100 ? late_100_s : 0.0; };
+    return run_session(panda(), table1(), c, source, o);
+  };
+  // 12 ms late (within t_r + allowance): cycle 100 runs at 0.512 s, the two that fell due
+  // meanwhile right after it, each as late as it then is; the robot keeps going.
+  const SimResult within = run(0.012);
+  ASSERT_GT(within.series.cycles.size(), 104u);
+  const auto& cy = within.series.cycles;
+  EXPECT_NEAR(cy[100].t_s, 0.500, 1e-12);
+  EXPECT_NEAR(cy[100].late_s, 0.012, 1e-12);
+  EXPECT_NEAR(cy[101].late_s, 0.007, 1e-12);
+  EXPECT_NEAR(cy[102].late_s, 0.002, 1e-12);
+  EXPECT_EQ(cy[103].late_s, 0.0);
+  EXPECT_EQ(within.metrics.r_stops, 0);
+  EXPECT_NEAR(within.metrics.late_max_ms, 12.0, 1e-9);
+  // 16 ms late: a missed deadline, a stop.
+  const SimResult beyond = run(0.016);
+  EXPECT_EQ(beyond.series.cycles[100].status, safety::CycleStatus::kDeadlineMissed);
+  EXPECT_TRUE(beyond.series.cycles[100].stop_engaged);
+  EXPECT_EQ(beyond.metrics.stops_for_deadline, 1);
+  // Only on the simulated clock, and never negative.
+  SimulatedHumanSource source(human);
+  SessionOptions o;
+  o.cycle_lateness_s = [](long) { return 0.0; };
+  o.realtime = true;
+  EXPECT_THROW(run_session(panda(), table1(), c, source, o), std::invalid_argument);
+  o.realtime = false;
+  o.cycle_lateness_s = [](long cycle) { return cycle == 3 ? -0.001 : 0.0; };
+  EXPECT_THROW(run_session(panda(), table1(), c, source, o), std::invalid_argument);
+}
+
 TEST(SimRunner, IsDeterministic) {
   safety::TaskGeneratorParams tp;
   tp.num_waypoints = 2;
