@@ -1,6 +1,7 @@
 #include "safety/separation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -108,6 +109,15 @@ Zones compute_zones(const robot::Model& model, const SeparationParams& params, c
   // (3) with (9): travel along the stop trajectory toward a human who walks at v_h along δ.
   std::array<Eigen::Vector3d, kNumCapsules> human_shift;
   for (auto& d : human_shift) d.setZero();
+  // The nearest human capsule to each robot capsule: a segment lies in the ball about its middle of
+  // radius half its length, so a capsule whose bound cannot beat the nearest so far is skipped
+  // (exactly the same choice; a non-finite bound is never skipped).
+  std::array<Eigen::Vector3d, kMaxHumanCapsules> human_middle;
+  std::array<double, kMaxHumanCapsules> human_half_length{};
+  for (int h = 0; h < n_human; ++h) {
+    human_middle[h] = 0.5 * (human.capsules[h].axis.a_m + human.capsules[h].axis.b_m);
+    human_half_length[h] = 0.5 * (human.capsules[h].axis.b_m - human.capsules[h].axis.a_m).norm();
+  }
   const double dt_s = t_stop_s / (num_stop_samples - 1);
   for (int j = 0; j < num_stop_samples; ++j) {
     const Kinematics kin = capsule_motion(model, stop.at(j * dt_s), mode);
@@ -118,7 +128,12 @@ Zones compute_zones(const robot::Model& model, const SeparationParams& params, c
       if (n_human > 0 && mode != DirectedSpeed::kUndirected) {
         ClosestPoints best{0.0, 0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.0};
         double best_gap = std::numeric_limits<double>::infinity();
+        const Eigen::Vector3d robot_middle = 0.5 * (m.axis.a_m + m.axis.b_m);
+        const double robot_half_length = 0.5 * (m.axis.b_m - m.axis.a_m).norm();
         for (int h = 0; h < n_human; ++h) {
+          const double bound = (robot_middle - human_middle[h] - human_shift[k]).norm() - robot_half_length - human_half_length[h] -
+                               human.capsules[h].radius_m;
+          if (bound >= best_gap) continue;
           const Segment moved{human.capsules[h].axis.a_m + human_shift[k], human.capsules[h].axis.b_m + human_shift[k]};
           const ClosestPoints cp = closest_points(m.axis, moved);
           const double gap = cp.distance_m - human.capsules[h].radius_m;
@@ -155,8 +170,26 @@ ZoneCheck check_zones(const Zones& zones, const HumanCapsules& human) {
   const int n_human = std::clamp(human.count, 0, kMaxHumanCapsules);
   out.zone_clearance_m = std::numeric_limits<double>::infinity();
   out.min_distance_m = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < kNumCapsules; ++k)
+  // A segment lies in the ball about its middle of radius half its length, so the distance of two
+  // axes is at least the distance of their middles minus both half-lengths. A pair whose bound
+  // cannot beat the best clearance and the best distance found so far cannot change the result
+  // (ties keep the first pair, as the full search does), so its exact distance is skipped. A
+  // non-finite input makes the bound NaN: never skipped, it fails closed below.
+  std::array<Eigen::Vector3d, kMaxHumanCapsules> middle;
+  std::array<double, kMaxHumanCapsules> half_length{};
+  for (int h = 0; h < n_human; ++h) {
+    middle[h] = 0.5 * (human.capsules[h].axis.a_m + human.capsules[h].axis.b_m);
+    half_length[h] = 0.5 * (human.capsules[h].axis.b_m - human.capsules[h].axis.a_m).norm();
+  }
+  for (int k = 0; k < kNumCapsules; ++k) {
+    const Segment& zone_axis = zones[k].zone.axis;
+    const Eigen::Vector3d zone_middle = 0.5 * (zone_axis.a_m + zone_axis.b_m);
+    const double zone_half_length = 0.5 * (zone_axis.b_m - zone_axis.a_m).norm();
     for (int h = 0; h < n_human; ++h) {
+      const double bound = (zone_middle - middle[h]).norm() - zone_half_length - half_length[h];
+      if (bound - zones[k].r_sz_m - human.capsules[h].radius_m >= out.zone_clearance_m &&
+          bound - zones[k].r_v_m - human.capsules[h].radius_m >= out.min_distance_m)
+        continue;
       const double axis_distance = closest_points(zones[k].zone.axis, human.capsules[h].axis).distance_m;
       const double clearance = axis_distance - zones[k].r_sz_m - human.capsules[h].radius_m;
       const double distance = axis_distance - zones[k].r_v_m - human.capsules[h].radius_m;
@@ -175,6 +208,7 @@ ZoneCheck check_zones(const Zones& zones, const HumanCapsules& human) {
       }
       out.min_distance_m = std::min(out.min_distance_m, distance);
     }
+  }
   out.intersect = out.zone_clearance_m <= 0.0;
   return out;
 }

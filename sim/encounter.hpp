@@ -109,7 +109,7 @@ struct EncounterParams {
   int num_waypoints = 3;            ///< Way points of the random task.
   double v_human_mps = 1.6;         ///< The supervisor's v_h: the person's speed limit in normal scenes.
   double fast_one_in = 20.0;        ///< One scene in this many has a person faster than v_h (0: none).
-  double after_script_s = 15.0;     ///< The tracker keeps reporting this long after the person has left.
+  double after_script_s = 10.0;     ///< The tracker keeps reporting this long after the person has left.
   void validate() const;
 };
 

@@ -9,6 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+#include <random>
+
 namespace dynzone::safety {
 namespace {
 
@@ -176,13 +179,58 @@ TEST(Separation, CheckZonesAgainstBruteForce) {
         touching |= (q - p).norm() < z.r_sz_m + human.capsules[h].radius_m - 1e-3;
       }
     const ZoneCheck c = check_zones(zones, human);
-    if (touching) EXPECT_TRUE(c.intersect) << "trial " << trial;
-    if (!c.intersect) EXPECT_GT(c.zone_clearance_m, 0.0);
+    if (touching) {
+      EXPECT_TRUE(c.intersect) << "trial " << trial;
+    }
+    if (!c.intersect) {
+      EXPECT_GT(c.zone_clearance_m, 0.0);
+    }
   }
   HumanCapsules bad;
   bad.count = 1;
   bad.capsules[0] = Capsule{Segment{Eigen::Vector3d(std::nan(""), 0, 0), Eigen::Vector3d(0, 0, 1)}, 0.1};
   EXPECT_TRUE(check_zones(Zones{}, bad).intersect) << "a NaN human must count as touching";
+}
+
+TEST(Separation, CheckZonesEqualsTheFullSearchOverEveryPair) {
+  // The pruned search must give exactly what testing every pair gives: the same tightest pair
+  // (the first of equals), clearance and distance. Capsules near and far, some touching (seeded).
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), r(0.0, 0.3);
+  for (int trial = 0; trial < 3000; ++trial) {
+    const double spread = 1.0 + trial % 4;
+    Zones zones{};
+    for (auto& z : zones) {
+      z.zone = Capsule{Segment{Eigen::Vector3d(u(rng), u(rng), u(rng)), Eigen::Vector3d(u(rng), u(rng), u(rng))}, 0.0};
+      z.r_v_m = r(rng);
+      z.r_sz_m = z.r_v_m + r(rng);
+      z.zone.radius_m = z.r_sz_m;
+    }
+    HumanCapsules human;
+    human.count = 1 + trial % kMaxHumanCapsules;
+    for (int h = 0; h < human.count; ++h) {
+      const Eigen::Vector3d a = spread * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      human.capsules[h] = Capsule{Segment{a, trial % 5 == 0 ? a : Eigen::Vector3d(a + 0.5 * Eigen::Vector3d(u(rng), u(rng), u(rng)))}, r(rng)};
+    }
+    ZoneCheck full;
+    full.zone_clearance_m = full.min_distance_m = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < robot::kNumCapsules; ++k)
+      for (int h = 0; h < human.count; ++h) {
+        const double d = closest_points(zones[k].zone.axis, human.capsules[h].axis).distance_m;
+        if (d - zones[k].r_sz_m - human.capsules[h].radius_m < full.zone_clearance_m) {
+          full.zone_clearance_m = d - zones[k].r_sz_m - human.capsules[h].radius_m;
+          full.robot_capsule = k;
+          full.human_capsule = h;
+        }
+        full.min_distance_m = std::min(full.min_distance_m, d - zones[k].r_v_m - human.capsules[h].radius_m);
+      }
+    const ZoneCheck c = check_zones(zones, human);
+    ASSERT_EQ(c.zone_clearance_m, full.zone_clearance_m) << "trial " << trial;
+    ASSERT_EQ(c.min_distance_m, full.min_distance_m) << "trial " << trial;
+    ASSERT_EQ(c.robot_capsule, full.robot_capsule) << "trial " << trial;
+    ASSERT_EQ(c.human_capsule, full.human_capsule) << "trial " << trial;
+    ASSERT_EQ(c.intersect, full.zone_clearance_m <= 0.0) << "trial " << trial;
+  }
 }
 
 TEST(Separation, RejectsBadParameters) {
