@@ -29,7 +29,19 @@ safety::HumanInput person(double t_s) {
   return h;
 }
 
-void run_cycles(benchmark::State& state, safety::SupervisorParams params) {
+/// The walker and a bystander: six capsules standing still 2.5 m from the base (what an encounter
+/// or a lab brings: the cycle tests every capsule).
+safety::HumanInput walker_and_bystander(double t_s) {
+  safety::HumanInput h = person(t_s);
+  for (int k = 0; k < 6; ++k) {
+    const double z = 0.3 + 0.25 * k;
+    h.capsules.capsules[h.capsules.count++] =
+        safety::Capsule{safety::Segment{Eigen::Vector3d(-2.5, 0.1 * k, z), Eigen::Vector3d(-2.5, 0.1 * k + 0.2, z + 0.2)}, 0.06};
+  }
+  return h;
+}
+
+void run_cycles(benchmark::State& state, safety::SupervisorParams params, safety::HumanInput (*people)(double) = person) {
   LatencyRecorder rec(state);
   auto sup = std::make_unique<safety::Supervisor>(panda(), table1(), params);
   int cycle = 0;
@@ -37,7 +49,7 @@ void run_cycles(benchmark::State& state, safety::SupervisorParams params) {
   for (auto _ : state) {
     const double t0 = cycle * 0.005;
     const robot::JointState measured = sup->reference(t0);
-    const safety::HumanInput h = person(t0);
+    const safety::HumanInput h = people(t0);
     rec.time([&] {
       const safety::CycleOutput& out = sup->step(t0, measured, h);
       stops += out.stop_engaged;
@@ -58,6 +70,11 @@ void run_cycles(benchmark::State& state, safety::SupervisorParams params) {
 
 void BM_Cycle_Approach1_Exact(benchmark::State& state) { run_cycles(state, safety::SupervisorParams{}); }
 BENCHMARK(BM_Cycle_Approach1_Exact);
+
+void BM_Cycle_Approach1_Exact_WithBystander(benchmark::State& state) {
+  run_cycles(state, safety::SupervisorParams{}, walker_and_bystander);
+}
+BENCHMARK(BM_Cycle_Approach1_Exact_WithBystander);
 
 void BM_Cycle_Approach1_Ipopt(benchmark::State& state) {
   safety::SupervisorParams p;
