@@ -41,13 +41,13 @@ target_compile_options(dynzone_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
-# LCM (Debian ships pkg-config only, interfaces.md §5.3); GLOBAL so that every folder that talks
+# LCM (Debian ships pkg-config only, no CMake package); GLOBAL so that every folder that talks
 # to a bus links the same PkgConfig::LCM target.
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET GLOBAL lcm)
 
 # Where tests and the shipped demo find data files, independent of the working directory.
 set(DYNZONE_DATA_DIR "${PROJECT_SOURCE_DIR}/data")
-set(DYNZONE_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data")
+set(DYNZONE_THIRD_PARTY_DIR "${PROJECT_SOURCE_DIR}/data/third_party")
 
 add_subdirectory(robot)
 add_subdirectory(calibration)

@@ -7,7 +7,7 @@ function(dynzone_add_bench name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark dynzone_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE DYNZONE_DATA_DIR="${DYNZONE_DATA_DIR}"
-                                             DYNZONE_SHARED_DATA_DIR="${DYNZONE_SHARED_DATA_DIR}")
+                                             DYNZONE_THIRD_PARTY_DIR="${DYNZONE_THIRD_PARTY_DIR}")
 endfunction()
 
 add_subdirectory(robot)

@@ -7,7 +7,7 @@
 //      visits N poses X_BaseFlange_i and the fixed camera sees the board each time. The closed-loop
 //      X_BaseCamera · X_CameraBoard_i = X_BaseFlange_i · X_FlangeBoard is solved with
 //      cv::calibrateHandEye, all five methods (Tsai–Lenz, Park–Martin, Horaud–Dornaika, Andreff,
-//      Daniilidis), fed as the interface notes §6.5 verify: "gripper2base" = X_FlangeBase
+//      Daniilidis), fed as [opencv]'s eye-to-hand use requires (tests/calibration/extrinsics_test.cpp): "gripper2base" = X_FlangeBase
 //      (X_BaseFlange⁻¹), "target2cam" = X_CameraBoard, so the result "cam2gripper" is X_BaseCamera.
 //
 // Both then refine by minimising the reprojection error of every observed corner over the unknown

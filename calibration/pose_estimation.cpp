@@ -33,7 +33,7 @@ std::array<cv::Point2d, 4> undistorted_corners_px(const TagDetection& detection,
 
 // Owns the matd_t blocks the library's pose call reads and writes. Debian's libapriltag does not
 // export matd_create/matd_destroy; in 3.3 a matd_t is one malloc'ed block (header + data), so it
-// is created with calloc and released with free (interface notes §6.1).
+// is created with calloc and released with free ([apriltag]: apriltag_pose.c).
 struct Matd {
   matd_t* m;
   explicit Matd(matd_t* owned) : m(owned) {}

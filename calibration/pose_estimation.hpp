@@ -6,8 +6,8 @@
 // into C: p_Camera = X_CameraTarget * p_Target. Lens distortion is handled: AprilTag's solver gets
 // undistorted corners, OpenCV's solvers get the distortion coefficients.
 //
-// A single planar square has a two-fold pose ambiguity at small image sizes (§6.3 of the interface
-// notes: rotation tails of several degrees at 1 m for a 62 px tag). Both solvers return the
+// A single planar square has a two-fold pose ambiguity at small image sizes (rendered tags:
+// rotation tails of several degrees at 1 m for a 62 px tag). Both solvers return the
 // solution with the lower error; boards of several tags or large tags avoid the ambiguity.
 
 #include <Eigen/Geometry>

@@ -1,7 +1,7 @@
 #pragma once
 // Hand-eye views from a recorded calibration session: an LCM event log (lcm-logger's format,
 // perception/event_log.hpp) holding the robot state as drake.lcmt_panda_status (drake-franka-driver,
-// 1 kHz, channel PANDA_STATUS by default, interfaces.md §3.1) and the camera's images as
+// 1 kHz, channel PANDA_STATUS by default, [drake-franka-driver] in docs/references.md) and the camera's images as
 // bot_core.image_t (GRAY, RGB, BGR or MJPEG; channel CAMERA by default).
 //
 // Pairing: each image is paired with the robot state nearest to it in time, comparing the

@@ -26,7 +26,7 @@ namespace {
 enum class Method { kTarget, kHandEye };
 
 // Feedback thresholds (see docs/calibration.md, "What the wizard checks").
-constexpr double kSmallTagEdge_px = 60.0;     // Below: pose noise grows fast (interface notes §6.3).
+constexpr double kSmallTagEdge_px = 60.0;     // Below: pose noise grows fast (measured on rendered tags).
 constexpr double kHighReprojection_px = 1.0;  // Above: wrong tag size or intrinsics, or a misdetection.
 constexpr double kWeakMargin = 30.0;          // Below: blur or poor lighting.
 constexpr double kSamePose_m = 0.002;         // Live: a flange this close to the last view's …

@@ -6,7 +6,7 @@
 // A negative or huge array length (num_bodies, num_joints, size, ...) goes straight into
 // std::vector::resize, so a 40-byte message can ask for gigabytes or throw std::length_error,
 // and a string length of 0 makes std::string::assign read (size_t)-1 bytes. The functions below
-// first walk the wire layout of the message (interfaces.md §5.3: big-endian scalars, strings as
+// first walk the wire layout of the message (lcm-gen 1.3.1's encoding, [lcm] in docs/references.md: big-endian scalars, strings as
 // int32 length including the NUL, then the bytes) and check every length against the bytes
 // that are actually there; only then do they call the generated decode().
 //

@@ -6,7 +6,7 @@
 // from its parent and a CHANNELS list) and a MOTION section ("Frames: N", "Frame Time: dt", then
 // one line of channel values per frame). Rotations are in degrees; a joint's rotation is the
 // product of its rotation channels in the order listed, so "Zrotation Yrotation Xrotation"
-// means R_ParentJoint = Rz * Ry * Rx (the CMU files, ../shared/data/README.md). Position
+// means R_ParentJoint = Rz * Ry * Rx (the CMU files, data/third_party/mocap/cmu-131/README.md). Position
 // channels are added to the joint's OFFSET. Lengths are in file units; the shipped CMU files
 // are in metres.
 //
@@ -73,7 +73,7 @@ struct Bvh {
 [[nodiscard]] Bvh load_bvh(const std::string& path);
 
 /// Removes trailing frames identical to the frame before them (motion capture exports often
-/// repeat the last pose; ../shared/data/README.md) and returns how many were removed.
+/// repeat the last pose; data/third_party/mocap/cmu-131/README.md) and returns how many were removed.
 int trim_trailing_duplicate_frames(Bvh& bvh);
 
 /// Local pose of one joint: rotation and origin in its parent's frame (file units).

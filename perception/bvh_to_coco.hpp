@@ -8,7 +8,7 @@
 //  - W: the BVH world frame, Y up (CMU files: the subject faces +Z in the rest pose, +X is the
 //    subject's left).
 //  - F: the walk frame, Z up: p_F = A p_W with A = [[0,0,1],[1,0,0],[0,1,0]]
-//    (../shared/data/README.md), then shifted horizontally so that the root joint's floor
+//    (data/third_party/mocap/cmu-131/README.md), then shifted horizontally so that the root joint's floor
 //    projection at the first frame is F's origin. BVH +Z (the subject's rest-pose forward)
 //    becomes F's +X.
 //  - Base: the robot base, panda_link0. The placement (x, y, yaw) is the pose of F in Base:

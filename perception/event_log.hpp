@@ -1,7 +1,7 @@
 #pragma once
 
 // Reader and writer of LCM event logs, the file format of lcm-logger and lcm-logplayer
-// (interfaces.md §5.1): a sequence of events, each a 28-byte big-endian header
+// ([lcm] log-file-format.md, docs/references.md): a sequence of events, each a 28-byte big-endian header
 //   sync word 0xEDA1DA01 (u32), event number (i64), timestamp µs (i64),
 //   channel length (u32), data length (u32)
 // followed by the channel name (not NUL-terminated) and the message bytes (which start with the

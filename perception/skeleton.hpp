@@ -1,8 +1,8 @@
 #pragma once
 
 // The human skeleton every source produces and every consumer reads: COCO-18 keypoints in
-// OpenPose order (interfaces.md §4.1), the canonical set of §4.6. Trackers with other joint
-// sets (BODY_25, Azure Kinect, Nuitrack) are mapped to it with the §4.6 tables before they
+// OpenPose order ([openpose] in docs/references.md). Trackers with other joint
+// sets (BODY_25, Azure Kinect, Nuitrack) are mapped to it by joint name (docs/sessions.md) before they
 // publish; the BVH converter (bvh_to_coco.hpp) maps motion capture to it.
 //
 // Plain value types; no allocation beyond SkeletonList::bodies.

@@ -1,7 +1,7 @@
 #pragma once
 // Live skeletons from an LCM bus (`dynzone live --human lcm`): any tracker that publishes
 // hrc.human_skeleton_list_t on the skeleton channel (docs/sessions.md maps CubeMOS, OpenPose,
-// Azure Kinect and Nuitrack joints to COCO-18 with the tables of interfaces.md §4.6).
+// Azure Kinect and Nuitrack joints to COCO-18 by joint name, [k4abt] and [nuitrack] in docs/references.md).
 //
 // A thread of its own runs LCM's handler loop. Each message is decoded with the checked decoder
 // and checked with check_skeletons(); a message that fails either is counted and dropped (it does

@@ -6,7 +6,7 @@
 //
 // Frames: link 0 is the fixed base (panda_link0, z up, gravity along -z). Link i (1..7) is the
 // child of joint i; its frame is the URDF link frame, which for the Panda coincides with the
-// Craig (modified DH) frame of interfaces.md §1.2. Every revolute joint turns about the z axis of
+// Craig (modified DH) frame of [franka-docs] (docs/references.md). Every revolute joint turns about the z axis of
 // its child frame. The flange (panda_link8) is rigidly attached to link 7.
 
 #include <Eigen/Core>
@@ -25,7 +25,7 @@ using Matrix7d = Eigen::Matrix<double, kNumJoints, kNumJoints>;
 template <typename T>
 using Vector7 = Eigen::Matrix<T, kNumJoints, 1>;
 
-/// Joint limits (interfaces.md §1.3). All vectors are per joint, in joint order 1..7.
+/// Joint limits ([franka-docs], [franka-description]). All vectors are per joint, in joint order 1..7.
 struct JointLimits {
   Vector7d q_min_rad;
   Vector7d q_max_rad;
@@ -35,7 +35,7 @@ struct JointLimits {
   Vector7d tau_max_Nm;
 };
 
-/// Sigmoid friction of Gaz et al. 2019 (interfaces.md §2.4), per joint:
+/// Sigmoid friction of Gaz et al. 2019 ([gaz2019] Table I), per joint:
 ///   tau_f(qd) = phi1 / (1 + exp(-phi2 (qd + phi3))) - phi1 / (1 + exp(-phi2 phi3)),
 /// so tau_f(0) = 0.
 struct FrictionParams {

@@ -1,6 +1,6 @@
 #pragma once
 // Approach 3 (paper §4.1): static safety zones per ISO/TS 15066 clause 5.5.4 in its constant-speed
-// form (interfaces.md §7.1), S_p = v_h (T_r + T_s) + v_r T_r + B + C + Z_d + Z_r, with the
+// form ([iso-ts-15066], docs/references.md), S_p = v_h (T_r + T_s) + v_r T_r + B + C + Z_d + Z_r, with the
 // worst-case robot speed and the worst-case stop time t_s,wc:
 //   S_h = v_h (t_r + t_s,wc)
 //   S_r = v_r,max t_r

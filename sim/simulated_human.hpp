@@ -51,7 +51,7 @@
 namespace dynzone::sim {
 
 /// Body dimensions [m]: the 95th percentile of British men aged 19–65 (Pheasant, Bodyspace, as
-/// tabulated in interfaces.md §7.3; "#n" is the dimension's number there) unless noted.
+/// [pheasant] in docs/references.md; "#n" is the dimension's number there) unless noted.
 struct HumanBody {
   double stature_m = 1.855;             ///< #1 stature.
   double shoulder_height_m = 1.517;     ///< 0.818 x stature (Drillis–Contini segment proportions, Winter 2009 Fig. 4.1).

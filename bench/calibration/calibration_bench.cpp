@@ -62,7 +62,7 @@ BENCHMARK(BM_Detect)
 // natural image content. Args: width (640, 799 = as taken, 1280), decimate, threads.
 GrayImage nasa_photo(int width) {
   const GrayImage photo =
-      load_gray_image(std::string(DYNZONE_SHARED_DATA_DIR) + "/apriltag/nasa-swarmathon/33369213973_9d9bb4cc96_c.jpg");
+      load_gray_image(std::string(DYNZONE_THIRD_PARTY_DIR) + "/apriltag/nasa-swarmathon/33369213973_9d9bb4cc96_c.jpg");
   if (width == photo.width_px) return photo;
   const cv::Size size = width == 640 ? cv::Size(640, 480) : cv::Size(1280, 720);
   cv::Mat resized;

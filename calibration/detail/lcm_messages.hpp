@@ -1,7 +1,7 @@
 #pragma once
 // Private to dynzone_calibration's .cpp files: the two LCM messages of a calibration session,
 // decoded from untrusted bytes through lcmtypes/checked_decode.hpp only, into our own types.
-//  - drake.lcmt_panda_status (drake-franka-driver, interfaces.md §3.1): time, q, qd.
+//  - drake.lcmt_panda_status ([drake-franka-driver], [drake-lcmtypes]): time, q, qd.
 //  - bot_core.image_t: GRAY, RGB and BGR raw rows (any row_stride) and MJPEG (one JPEG per
 //    message, OpenCV imdecode), converted to grey.
 // Both return an empty string on success and a one-line reason otherwise; neither throws.

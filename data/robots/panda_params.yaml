@@ -22,7 +22,7 @@ friction:
   phi3_radps: [3.9533e-02, 2.5882e-02, -4.6070e-02, 3.6194e-02, 2.6226e-02, -2.1047e-02, 3.5526e-03]
 
 # The paper's four robot capsules (end points in the frame of the named link, radius r_v).
-# They enclose the real robot's self-collision capsules (franka_arm.xacro, interfaces.md §1.5,
+# They enclose the real robot's self-collision capsules (franka_arm.xacro, [franka-description] in docs/references.md,
 # geometric radii without the 0.03 m safety margin) and the Franka Hand with 5 mm to spare;
 # the choice is explained in docs/parameters.md and checked by tests/robot/capsules_test.cpp.
 capsules:

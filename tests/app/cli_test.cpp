@@ -25,7 +25,7 @@ TEST(Cli, RobotInfo) {
 TEST(Cli, RobotTauMatchesTheReferenceGravity) {
   const Result r = run_cli({"robot", "tau", "--q", kReady, "--qd", "0 0 0 0 0 0 0", "--qdd", "0 0 0 0 0 0 0", "--json"});
   ASSERT_EQ(r.code, 0) << r.err;
-  // Joint 4's gravity torque in the ready pose: 18.52 Nm in Gaz et al.'s peer model (interfaces.md §2.6).
+  // Joint 4's gravity torque in the ready pose: 18.52 Nm in Gaz et al.'s peer model ([gaz2019]).
   EXPECT_NE(r.out.find("\"tau_gravity_Nm\""), std::string::npos);
   EXPECT_NE(r.out.find("18.5"), std::string::npos) << r.out;
 }

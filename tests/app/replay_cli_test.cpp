@@ -211,7 +211,7 @@ using test::multicast_url;
 
 TEST(Record, RecordsWhatLcmLogplayerPlaysAndLcmToolsReadWhatItWrites) {
   const std::string url = multicast_url(7681);
-  if (url.empty()) GTEST_SKIP() << "no UDP multicast on loopback on this host (interfaces.md §5.2)";
+  if (url.empty()) GTEST_SKIP() << "no UDP multicast on loopback on this host (docs/sessions.md: ip route add 224.0.0.0/4 dev lo)";
   TempDir dir("dynzone_record");
   const std::string ours = dir / "ours.lcmlog", theirs = dir / "theirs.lcmlog";
   // 1. lcm-logplayer -> dynzone record.
@@ -252,7 +252,7 @@ TEST(Record, RecordsWhatLcmLogplayerPlaysAndLcmToolsReadWhatItWrites) {
 
 TEST(Live, StopsWithoutSkeletonsAndGoesWhenTheyArrive) {
   const std::string url = multicast_url(7682);
-  if (url.empty()) GTEST_SKIP() << "no UDP multicast on loopback on this host (interfaces.md §5.2)";
+  if (url.empty()) GTEST_SKIP() << "no UDP multicast on loopback on this host (docs/sessions.md: ip route add 224.0.0.0/4 dev lo)";
   TempDir dir("dynzone_live");
   const pid_t live = test::spawn_process({test::dynzone_binary(), "live", "--lcm-url", url, "--telemetry", "off", "--duration", "5", "--seed",
                                           "1", "--out", dir / "out", "--no-plots"},
@@ -289,7 +289,7 @@ TEST(Live, StopsWithoutSkeletonsAndGoesWhenTheyArrive) {
 
 TEST(Live, BadMessagesAreCountedAndKeepTheRobotStopped) {
   const std::string url = multicast_url(7683);
-  if (url.empty()) GTEST_SKIP() << "no UDP multicast on loopback on this host (interfaces.md §5.2)";
+  if (url.empty()) GTEST_SKIP() << "no UDP multicast on loopback on this host (docs/sessions.md: ip route add 224.0.0.0/4 dev lo)";
   TempDir dir("dynzone_live_bad");
   // Two seconds of a "tracker" that sends only bad messages: NaN keypoints, a person 25 m away,
   // unknown fingerprints, truncated messages, a camera frame without a calibration.

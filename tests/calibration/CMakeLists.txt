@@ -27,7 +27,7 @@ pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 add_library(dynzone_calibration_session STATIC synthetic_session.cpp)
 target_include_directories(dynzone_calibration_session PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(dynzone_calibration_session PRIVATE DYNZONE_DATA_DIR="${DYNZONE_DATA_DIR}"
-                                                                DYNZONE_SHARED_DATA_DIR="${DYNZONE_SHARED_DATA_DIR}"
+                                                                DYNZONE_THIRD_PARTY_DIR="${DYNZONE_THIRD_PARTY_DIR}"
                                                                 DYNZONE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(dynzone_calibration_session
   PUBLIC dynzone_calibration_synthetic dynzone_calibration dynzone_robot dynzone_lcmtypes

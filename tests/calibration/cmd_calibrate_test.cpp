@@ -23,7 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 namespace cal = dynzone::calibration;
 
-const std::string kData = DYNZONE_SHARED_DATA_DIR;
+const std::string kData = DYNZONE_THIRD_PARTY_DIR;
 const std::string kPhoto = kData + "/apriltag/nasa-swarmathon/34139872896_defdb2f8d9_c.jpg";
 const std::string kChess = kData + "/calibration/opencv-chessboard";
 

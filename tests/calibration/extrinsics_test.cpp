@@ -1,4 +1,4 @@
-// Camera-to-robot extrinsics against synthetic ground truth: exact observations (the §6.5 recipe
+// Camera-to-robot extrinsics against synthetic ground truth: exact observations (the eye-to-hand recipe of [opencv]
 // for cv::calibrateHandEye), and rendered, blurred, noisy images of a flange board at 15 robot poses.
 #include "tests/support/error_of.hpp"
 #include "calibration/extrinsics.hpp"
@@ -42,7 +42,7 @@ Eigen::Isometry3d with_robot_noise(const Eigen::Isometry3d& X, std::mt19937& rng
   return noisy;
 }
 
-// Exact corner projections, no image: every method must then be exact (interface notes §6.5).
+// Exact corner projections, no image: every method must then be exact.
 TEST(HandEye, NoiseFreeObservationsGiveTheExactPoseForAllFiveMethods) {
   const CameraIntrinsics camera = testing::hd_camera();
   const TagBoard board = flange_board();

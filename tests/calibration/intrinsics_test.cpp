@@ -16,7 +16,7 @@
 namespace dynzone::calibration {
 namespace {
 
-const std::filesystem::path kChessDir = std::filesystem::path(DYNZONE_SHARED_DATA_DIR) / "calibration/opencv-chessboard";
+const std::filesystem::path kChessDir = std::filesystem::path(DYNZONE_THIRD_PARTY_DIR) / "calibration/opencv-chessboard";
 
 // OpenCV's reference (left_intrinsics.yml, computed with a fixed aspect ratio).
 constexpr double kRefFx = 535.91573396163199, kRefCx = 342.28315473308373, kRefCy = 235.57082909788173;

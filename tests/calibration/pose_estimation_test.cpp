@@ -1,5 +1,5 @@
 // Tag and board poses against rendered tags at known poses: both single-tag solvers, the frame
-// convention of interface notes §6.2, lens distortion, and boards.
+// convention of [apriltag] (apriltag_pose.h), lens distortion, and boards.
 #include "calibration/pose_estimation.hpp"
 
 #include <gtest/gtest.h>
@@ -51,7 +51,7 @@ TEST(TagPose, AprilTagAndIppeRecoverKnownPoses) {
   }
 }
 
-// §6.2: tag frame origin at the centre, x right, y down as printed, z into the tag. Seen head-on
+// [apriltag]: tag frame origin at the centre, x right, y down as printed, z into the tag. Seen head-on
 // and upright, X_CameraTag is (nearly) the identity rotation, and corner 0 is the printed
 // bottom-left: left of and below the centre in the image.
 TEST(TagPose, FrameConventionOfTheLibrary) {

@@ -16,7 +16,7 @@
 namespace dynzone::calibration {
 namespace {
 
-const std::string kNasaDir = std::string(DYNZONE_SHARED_DATA_DIR) + "/apriltag/nasa-swarmathon/";
+const std::string kNasaDir = std::string(DYNZONE_THIRD_PARTY_DIR) + "/apriltag/nasa-swarmathon/";
 
 struct ExpectedTag {
   int id;

@@ -199,7 +199,7 @@ TEST(Wizard, ViewsOfAnotherImageSizeAreAnError) {
   const HandEyeFiles f = write_hand_eye_files("wizard_size", 3);
   WizardConfig config;
   config.interactive = false;
-  config.intrinsics_images = fs::path(DYNZONE_SHARED_DATA_DIR) / "calibration/opencv-chessboard";
+  config.intrinsics_images = fs::path(DYNZONE_THIRD_PARTY_DIR) / "calibration/opencv-chessboard";
   config.intrinsics_board = "chessboard:9x6:0.025";
   config.intrinsics_out = f.dir / "camera.yaml";
   config.method = "handeye";

@@ -1,6 +1,6 @@
 // Message definitions and checked decoders (lcmtypes/): fingerprints against the values
-// interfaces.md records from Debian's lcm-gen 1.3.1 (wire compatibility with Drake's
-// drake-franka-driver and the §4.6 skeleton proposal), exact byte layouts built by hand, and
+// Debian's lcm-gen 1.3.1 gives Drake's field lists ([drake-lcmtypes]: wire compatibility with
+// drake-franka-driver) and our skeleton messages, exact byte layouts built by hand, and
 // every way a length field can lie.
 #include "lcmtypes/checked_decode.hpp"
 
@@ -32,7 +32,7 @@ std::vector<std::uint8_t> encode(const T& m) {
 std::uint64_t hash_of(std::int64_t h) { return static_cast<std::uint64_t>(h); }
 
 TEST(Fingerprints, DrakePandaTypesAreWireIdenticalToTheDriver) {
-  // interfaces.md §3.2: lcm-gen 1.3.1 on Drake's current field lists.
+  // [drake-lcmtypes]: lcm-gen 1.3.1 on Drake's current field lists.
   EXPECT_EQ(hash_of(drake::lcmt_panda_status::getHash()), 0x19571cdf4d82fae6ull);
   EXPECT_EQ(hash_of(drake::lcmt_panda_command::getHash()), 0xe68df777004d59d0ull);
   drake::lcmt_panda_status s{};
@@ -40,11 +40,11 @@ TEST(Fingerprints, DrakePandaTypesAreWireIdenticalToTheDriver) {
   for (auto* v : {&s.joint_position, &s.joint_position_desired, &s.joint_velocity, &s.joint_velocity_desired,
                   &s.joint_acceleration_desired, &s.joint_torque, &s.joint_torque_desired, &s.joint_torque_external})
     v->assign(7, 0.0);
-  EXPECT_EQ(s.getEncodedSize(), 486);  // §3.2
+  EXPECT_EQ(s.getEncodedSize(), 486);  // [drake-lcmtypes]
 }
 
 TEST(Fingerprints, SkeletonTypesAreTheProposedLayout) {
-  // interfaces.md §4.6.
+  // Our own messages (lcmtypes/hrc_human_skeleton*.lcm), pinned so that a change is deliberate.
   EXPECT_EQ(hash_of(hrc::human_skeleton_list_t::getHash()), 0xaf61e9ee02912a72ull);
   EXPECT_EQ(hash_of(hrc::human_skeleton_t::getHash()), 0x2769349293aa44d3ull);
   hrc::human_skeleton_list_t l{};

@@ -1,5 +1,5 @@
 // BVH parser and forward kinematics (perception/bvh.hpp) on the real CMU recordings of
-// ../shared/data/mocap/cmu-131 and on hand-made bad files, one per validation rule.
+// data/third_party/mocap/cmu-131 and on hand-made bad files, one per validation rule.
 #include "perception/bvh.hpp"
 
 #include <gtest/gtest.h>
@@ -10,7 +10,7 @@
 namespace dynzone::perception {
 namespace {
 
-const std::string kMocap = std::string(DYNZONE_SHARED_DATA_DIR) + "/mocap/cmu-131/";
+const std::string kMocap = std::string(DYNZONE_THIRD_PARTY_DIR) + "/mocap/cmu-131/";
 
 std::string error_of(const std::string& text) {
   try {
@@ -59,7 +59,7 @@ TEST(Bvh, ParsesTheCmuFiles) {
 }
 
 TEST(Bvh, TrimsTrailingDuplicates) {
-  // ../shared/data/README.md: 131_03's frames 1103-1248 (1-based) copy frame 1102; 01 and 02
+  // data/third_party/mocap/cmu-131/README.md: 131_03's frames 1103-1248 (1-based) copy frame 1102; 01 and 02
   // have one extra trailing copy.
   Bvh b1 = load_bvh(kMocap + "scaled_131_01.bvh");
   EXPECT_EQ(trim_trailing_duplicate_frames(b1), 1);

@@ -11,7 +11,7 @@
 namespace dynzone::perception {
 namespace {
 
-const std::string kMocap = std::string(DYNZONE_SHARED_DATA_DIR) + "/mocap/cmu-131/";
+const std::string kMocap = std::string(DYNZONE_THIRD_PARTY_DIR) + "/mocap/cmu-131/";
 
 Bvh load_trimmed(const std::string& name) {
   Bvh bvh = load_bvh(kMocap + name);
@@ -59,7 +59,7 @@ TEST(BvhToCoco, FrameCountsAtTheCameraRate) {
 }
 
 TEST(BvhToCoco, TheWalkerCoversAboutFourAndAHalfMetres) {
-  // ../shared/data/README.md: in 131_01 the walker covers about 4.5 m, in 131_02 about 2 m.
+  // data/third_party/mocap/cmu-131/README.md: in 131_01 the walker covers about 4.5 m, in 131_02 about 2 m.
   // Measured on the floor at 10 Hz (finer sampling adds the sway of every step): the BVH root,
   // and the COCO mid-hip, which sits a few cm in front of the root and so also swings with the
   // pelvis' turns.

@@ -1,4 +1,4 @@
-// LCM event logs (perception/event_log.hpp): the byte layout of interfaces.md §5.1, both
+// LCM event logs (perception/event_log.hpp): the byte layout of LCM's log file format ([lcm]), both
 // directions against liblcm's own lcm::LogFile and against the real lcm-logger and
 // lcm-logplayer programs (Debian liblcm-bin), and every kind of corruption.
 #include "perception/event_log.hpp"

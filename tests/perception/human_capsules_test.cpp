@@ -17,7 +17,7 @@ namespace {
 using safety::Capsule;
 
 std::vector<SkeletonList> walk() {
-  Bvh bvh = load_bvh(std::string(DYNZONE_SHARED_DATA_DIR) + "/mocap/cmu-131/scaled_131_01.bvh");
+  Bvh bvh = load_bvh(std::string(DYNZONE_THIRD_PARTY_DIR) + "/mocap/cmu-131/scaled_131_01.bvh");
   trim_trailing_duplicate_frames(bvh);
   BvhSessionParams p;
   p.place = {2.9, 0.9, 3.14159};

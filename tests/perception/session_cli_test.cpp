@@ -36,7 +36,7 @@ class SessionCli : public testing::Test {
   fs::path dir_;
 };
 
-const std::string kWalk = std::string(DYNZONE_SHARED_DATA_DIR) + "/mocap/cmu-131/scaled_131_02.bvh";
+const std::string kWalk = std::string(DYNZONE_THIRD_PARTY_DIR) + "/mocap/cmu-131/scaled_131_02.bvh";
 
 TEST_F(SessionCli, FromBvhWritesASessionThatInfoReads) {
   const std::string out = path("walk.lcmlog");
@@ -223,7 +223,7 @@ TEST_F(SessionCli, ShippedSessionsAreReproducible) {
       {"scaled_131_01.bvh", "3.0,0.9,3.14159265", "walk_131_01_tracker.lcmlog", "--latency-ms", "60", "--noise-m", "0.01",
        "--seed", "1"}};
   for (const auto& c : commands) {
-    std::vector<std::string> args = {"session", "from-bvh", data + "/mocap/cmu-131/" + c[0], "--place", c[1], "--out",
+    std::vector<std::string> args = {"session", "from-bvh", data + "/third_party/mocap/cmu-131/" + c[0], "--place", c[1], "--out",
                                      path(c[2])};
     args.insert(args.end(), c.begin() + 3, c.end());
     ASSERT_EQ(run_cli(args).code, 0) << c[2];

@@ -29,7 +29,7 @@ SkeletonList sample() {
 
 TEST(SkeletonLcm, EncodesTheGeneratedTypeFieldByField) {
   const std::vector<std::uint8_t> bytes = encode_skeleton_list(sample());
-  EXPECT_EQ(bytes.size(), 629u);  // interfaces.md §4.6: 2 bodies, frame_id "panda_link0"
+  EXPECT_EQ(bytes.size(), 629u);  // lcm-gen 1.3.1's encoding: 2 bodies, frame_id "panda_link0"
   hrc::human_skeleton_list_t m;
   ASSERT_EQ(m.decode(bytes.data(), 0, static_cast<int>(bytes.size())), 629);
   EXPECT_EQ(m.utime, 1'700'000'000'123'456);

@@ -14,7 +14,7 @@
 namespace dynzone::app::render {
 namespace {
 
-// OpenCV's sample calibration of left01..14.jpg (/work/shared/data/calibration/opencv-chessboard).
+// OpenCV's sample calibration of left01..14.jpg (data/third_party/calibration/opencv-chessboard).
 CameraModel chessboard_camera() {
   CameraModel c;
   c.fx_px = c.fy_px = 535.91573396163199;

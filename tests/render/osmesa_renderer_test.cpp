@@ -32,7 +32,7 @@ using Eigen::Vector3d;
 
 constexpr double kPi = 3.14159265358979323846;
 
-// OpenCV's sample calibration of left01..14.jpg (/work/shared/data/calibration/opencv-chessboard).
+// OpenCV's sample calibration of left01..14.jpg (data/third_party/calibration/opencv-chessboard).
 CameraModel chessboard_camera(bool distorted) {
   CameraModel c;
   c.fx_px = c.fy_px = 535.91573396163199;
@@ -362,9 +362,9 @@ TEST_P(RendererTest, DepthEqualsTheAnalyticRayIntersection) {
 
 TEST_P(RendererTest, CompositionLeavesTheCameraFrameUntouchedWhereNothingIsDrawn) {
   const bool distorted = GetParam();
-  const cv::Mat photo = cv::imread(std::string(DYNZONE_SHARED_DATA_DIR) + "/calibration/opencv-chessboard/left01.jpg",
+  const cv::Mat photo = cv::imread(std::string(DYNZONE_THIRD_PARTY_DIR) + "/calibration/opencv-chessboard/left01.jpg",
                                    cv::IMREAD_COLOR);
-  ASSERT_FALSE(photo.empty()) << "missing " << DYNZONE_SHARED_DATA_DIR << "/calibration/opencv-chessboard/left01.jpg";
+  ASSERT_FALSE(photo.empty()) << "missing " << DYNZONE_THIRD_PARTY_DIR << "/calibration/opencv-chessboard/left01.jpg";
   ASSERT_TRUE(photo.isContinuous());
   ImageBgr8 background(photo.cols, photo.rows);
   std::memcpy(background.data.data(), photo.data, background.data.size());

@@ -1,5 +1,5 @@
 // The paper's four robot capsules must enclose the arm. The oracle is the real robot's own
-// self-collision capsules (franka_arm.xacro, interfaces.md §1.5, geometric radii without the
+// self-collision capsules (franka_arm.xacro, [franka-description], geometric radii without the
 // 0.03 m safety margin) plus the Franka Hand's: each of them must lie inside its assigned capsule
 // in every configuration. A capsule B lies inside capsule A iff every point p of B's segment has
 // dist(p, A's segment) + r_B <= r_A; that distance is convex along B's segment, so checking B's two

@@ -2,7 +2,7 @@
 //  - Orocos KDL's ChainIdSolver_RNE built from the same parameters (a peer RNEA);
 //  - Bullet's btMultiBody (Featherstone's articulated-body algorithm, a different algorithm):
 //    its forward dynamics inverted column by column gives Bullet's own inverse dynamics;
-//  - the reference torques of Gaz et al.'s closed-form model (interfaces.md §2.6);
+//  - the reference torques of Gaz et al.'s closed-form model ([gaz2019]: the authors' model, run outside this repository);
 //  - physics: M symmetric positive definite, the power balance dE/dt = qd^T (tau - tau_f);
 //  - AD derivatives against finite differences.
 #include "robot/bullet_panda.hpp"
@@ -104,7 +104,7 @@ struct GazReference {
   Vector7d q, g, diag_M, Cqd, tau;
 };
 
-// Reference outputs of Gaz et al.'s closed-form model (interfaces.md §2.6), built from the
+// Reference outputs of Gaz et al.'s closed-form model ([gaz2019]: the authors' model, run outside this repository), built from the
 // identified base parameters, not from the per-link parameters we use: hence the tolerances
 // suggested there (gravity ~0.2 Nm, M ~5 %).
 std::vector<GazReference> gaz_references() {

@@ -1,4 +1,4 @@
-// Forward kinematics against the reference poses of interfaces.md §1.1; Jacobians and point
+// Forward kinematics against reference poses computed from the URDF joint chain ([franka-description], docs/references.md); Jacobians and point
 // velocities against central finite differences of forward kinematics.
 #include "robot/kinematics.hpp"
 
@@ -27,7 +27,7 @@ TEST(Kinematics, ReferencePoseReady) {
   Eigen::Matrix3d R;
   R << 0.7071, -0.7071, 0, -0.7071, -0.7071, 0, 0, 0, -1;
   EXPECT_LT((p.X_BaseFlange.linear() - R).cwiseAbs().maxCoeff(), 1e-4);
-  // The hand TCP sits 0.1034 m further along the flange z axis (interfaces.md §1.1).
+  // The hand TCP sits 0.1034 m further along the flange z axis ([franka-description]: panda_hand_tcp_joint).
   const Eigen::Vector3d tcp = p.X_BaseFlange * Eigen::Vector3d(0, 0, 0.1034);
   EXPECT_NEAR((tcp - Eigen::Vector3d(0.3069, 0.0, 0.4869)).norm(), 0.0, 1e-4);
 }

@@ -1,6 +1,6 @@
 // The simulated human against the paper's §4.3 specification, with the expected values computed
 // here from the spec's numbers (4.00 m x 2 x 0.855 m, 10 s per lap, 1.6 m/s peak, pi/2 per corner)
-// and interfaces.md §7.3, not read from the implementation: the corners and their times, the
+// and [pheasant] (docs/references.md), not read from the implementation: the corners and their times, the
 // trapezoidal speed (finite differences of the position), the heading, the capsule dimensions,
 // no capsule point faster than v_h (finite differences of every capsule end point over three
 // laps), and where the human enters the workspace.
@@ -87,7 +87,7 @@ TEST(SimulatedHuman, CapsulesHaveTheTabulatedDimensions) {
   const safety::HumanCapsules c = h.capsules(3.0);   // on a long side, cruising in -x
   ASSERT_EQ(c.count, 6);
   auto length = [&](int i) { return (c.capsules[i].axis.b_m - c.capsules[i].axis.a_m).norm(); };
-  // interfaces.md §7.3, 95th percentile men, mm.
+  // [pheasant], 95th percentile men, mm.
   EXPECT_DOUBLE_EQ(c.capsules[kChest].radius_m, 0.510 / 2);
   EXPECT_NEAR(c.capsules[kChest].axis.a_m.z(), 0.255, 1e-12);   // its cap stands on the floor
   EXPECT_NEAR(c.capsules[kHead].axis.b_m.z() + c.capsules[kHead].radius_m, 1.855, 1e-12);   // stature

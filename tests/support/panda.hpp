@@ -19,8 +19,8 @@ inline constexpr int kOracleScale = 1;
 inline constexpr int oracle_cases(int full) { return full / kOracleScale; }
 
 inline std::string data_path(const std::string& relative) { return std::string(DYNZONE_DATA_DIR) + "/" + relative; }
-inline std::string shared_data_path(const std::string& relative) {
-  return std::string(DYNZONE_SHARED_DATA_DIR) + "/" + relative;
+inline std::string third_party_path(const std::string& relative) {
+  return std::string(DYNZONE_THIRD_PARTY_DIR) + "/" + relative;
 }
 
 inline const robot::Model& panda() {
