@@ -13,6 +13,7 @@ endif()
 option(DYNZONE_TESTS "Build the GoogleTest suite" ON)
 option(DYNZONE_BENCH "Build the Google Benchmark programs" ON)
 option(DYNZONE_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DYNZONE_TSAN "Build everything with ThreadSanitizer (scripts/test --thread builds the threaded tests only)" OFF)
 option(DYNZONE_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments everything with ASan)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
@@ -20,10 +21,19 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
 endif()
 
+if(DYNZONE_TSAN AND (DYNZONE_SANITIZE OR DYNZONE_FUZZ))
+  message(FATAL_ERROR "DYNZONE_TSAN cannot be combined with DYNZONE_SANITIZE or DYNZONE_FUZZ (ThreadSanitizer excludes AddressSanitizer)")
+endif()
 if(DYNZONE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
-  # Heavy oracle tests run a subset under the sanitizers (they look for memory errors, not numbers).
+endif()
+if(DYNZONE_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+if(DYNZONE_SANITIZE OR DYNZONE_TSAN)
+  # Heavy oracle tests run a subset under a sanitizer (it looks for memory errors or races, not numbers).
   add_compile_definitions(DYNZONE_SANITIZE=1)
 endif()
 if(DYNZONE_FUZZ)
@@ -38,6 +48,11 @@ endif()
 add_library(dynzone_warnings INTERFACE)
 target_compile_options(dynzone_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
                                                   -Wold-style-cast -Wnull-dereference -Wimplicit-fallthrough)
+if(DYNZONE_TSAN)
+  # GCC 12 with -fsanitize=thread reports "potential null pointer dereference" inside libstdc++
+  # (basic_string, streambuf) where the other builds report nothing.
+  target_compile_options(dynzone_warnings INTERFACE -Wno-null-dereference)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
