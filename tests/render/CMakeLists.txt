@@ -15,4 +15,4 @@ if(NOT TARGET PkgConfig::LCM)
   pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 endif()
 dynzone_add_test(render_overlay_sink_test SOURCES overlay_sink_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/osmesa_lsan_suppressions.cpp
-                 LIBS dynzone_render dynzone_lcmtypes PkgConfig::LCM opencv_core opencv_imgcodecs opencv_videoio)
+                 LIBS dynzone_render dynzone_lcmtypes dynzone_perception PkgConfig::LCM opencv_core opencv_imgcodecs opencv_videoio)

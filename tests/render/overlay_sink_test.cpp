@@ -9,6 +9,7 @@
 #include "app/render/osmesa_renderer.hpp"
 #include "bot_core/image_t.hpp"
 #include "lcmtypes/checked_decode.hpp"
+#include "perception/lcm_datagram.hpp"
 
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
@@ -272,17 +273,20 @@ TEST(OverlaySink, ScenesGoingBackInTimeAreSkipped) {
   EXPECT_EQ(s.video_frames, 3);
 }
 
-// Raw bytes of every message on one channel. Subscribed through liblcm's C API: UBSan's vptr
-// check rejects the C++ wrapper's untyped member-function subscription (lcm-cpp-impl.hpp:108,
-// LCM 1.3.1) in the sanitizer build.
+// Raw bytes of every message on one channel; a malformed datagram (a size liblcm cannot have
+// received, perception/lcm_datagram.hpp) is counted instead of read. Subscribed through liblcm's
+// C API: UBSan's vptr check rejects the C++ wrapper's untyped member-function subscription
+// (lcm-cpp-impl.hpp:108, LCM 1.3.1) in the sanitizer build.
 struct Collector {
   std::mutex mutex;
   std::vector<std::vector<std::uint8_t>> messages;
+  int malformed = 0;
   static void on_message(const lcm_recv_buf_t* buffer, const char* /*channel*/, void* self) {
     auto& collector = *static_cast<Collector*>(self);
-    const auto* bytes = static_cast<const std::uint8_t*>(buffer->data);
+    const auto bytes = perception::lcm_message_bytes(buffer->data, buffer->data_size);
     const std::lock_guard lock(collector.mutex);
-    collector.messages.emplace_back(bytes, bytes + buffer->data_size);
+    if (bytes) collector.messages.emplace_back(bytes->begin(), bytes->end());
+    else ++collector.malformed;
   }
   lcm_subscription_t* subscribe(lcm::LCM& lcm, const std::string& channel) {
     return lcm_subscribe(lcm.getUnderlyingLCM(), channel.c_str(), &Collector::on_message, this);
@@ -346,6 +350,7 @@ TEST(OverlaySink, StreamImagesDecodeToTheRenderedFrameAtTheConfiguredRate) {
 
   EXPECT_EQ(s.images_published, 20);
   EXPECT_EQ(s.publish_errors, 0);
+  EXPECT_EQ(received.malformed, 0);
   ASSERT_NEAR(static_cast<double>(received.messages.size()), 20.0, 1.0);
 
   // Oracle: an independent renderer draws the scene of the message's utime (renders are
