@@ -178,6 +178,15 @@ TEST(OverlaySink, OfferNeverWaitsAndCountsWhatItDrops) {
     EXPECT_TRUE(accepted);
     worst_us = std::max(worst_us, us);
     if (us > 1000) ++over_1ms;
+    if (i == 0) {
+      // The video starts at the first scene the worker takes (t0, overlay_sink.hpp): wait until it
+      // has this one. A loaded machine can leave the worker unscheduled for several offers, and
+      // then the file is rightly shorter.
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+      while (sink.stats().taken == 0 && std::chrono::steady_clock::now() < give_up)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      ASSERT_EQ(sink.stats().taken, 1);
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   const OverlaySinkStats s = sink.finish();
@@ -192,7 +201,8 @@ TEST(OverlaySink, OfferNeverWaitsAndCountsWhatItDrops) {
   EXPECT_EQ(s.taken, s.rendered + s.skipped + s.render_errors);
   EXPECT_EQ(s.render_errors, 0);
   EXPECT_EQ(s.skipped, 0);  // every taken scene starts a new frame period
-  // The video still spans the session: frames at k / 30 s for every k with k / 30 <= 999 / 30.
+  // The video still spans the session from the first scene: frames at k / 30 s for every k with
+  // k / 30 <= 999 / 30.
   EXPECT_EQ(s.video_frames, kOffers);
   EXPECT_EQ(static_cast<int>(read_video(path).size()), kOffers);
 }
