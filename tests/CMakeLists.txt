@@ -1,18 +1,28 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# dynzone_add_test(NAME SOURCES... LIBS ...): one GoogleTest executable registered with ctest.
+# dynzone_add_test(NAME [THREADS] SOURCES... LIBS ...): one GoogleTest executable registered with ctest.
 # Tests find shipped data through DYNZONE_DATA_DIR and third-party data through
 # DYNZONE_SHARED_DATA_DIR (compile definitions), never through the working directory.
+# THREADS marks an executable that runs our threads (telemetry ring, overlay sink, LCM subscriber
+# and recorder, calibration's live feed, the live and record commands): its tests get the ctest
+# label "threads" and the target dynzone_thread_tests builds it; scripts/test --thread runs these
+# under ThreadSanitizer.
+add_custom_target(dynzone_thread_tests)
 function(dynzone_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "THREADS" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main dynzone_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE DYNZONE_DATA_DIR="${DYNZONE_DATA_DIR}"
                                              DYNZONE_SHARED_DATA_DIR="${DYNZONE_SHARED_DATA_DIR}"
                                              DYNZONE_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  set(properties TIMEOUT 600)
+  if(ARG_THREADS)
+    list(APPEND properties LABELS threads)
+    add_dependencies(dynzone_thread_tests ${name})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
 
 add_subdirectory(robot)

@@ -34,7 +34,7 @@ target_link_libraries(dynzone_calibration_session
   PRIVATE dynzone_perception opencv_core opencv_imgproc opencv_imgcodecs dynzone_warnings)
 dynzone_add_test(calibration_robot_log_test SOURCES robot_log_test.cpp
                  LIBS dynzone_calibration_session dynzone_perception opencv_core opencv_imgcodecs)
-dynzone_add_test(calibration_live_capture_test SOURCES live_capture_test.cpp
+dynzone_add_test(calibration_live_capture_test THREADS SOURCES live_capture_test.cpp
                  LIBS dynzone_calibration_session PkgConfig::LCM)
 target_compile_definitions(calibration_live_capture_test PRIVATE LCM_LOGGER="${LCM_LOGGER}" LCM_LOGPLAYER="${LCM_LOGPLAYER}")
 add_dependencies(calibration_live_capture_test dynzone)  # runs the command with Enter presses on stdin

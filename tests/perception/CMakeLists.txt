@@ -14,5 +14,5 @@ dynzone_add_test(perception_skeleton_session_test SOURCES skeleton_session_test.
 dynzone_add_test(perception_session_cli_test SOURCES session_cli_test.cpp LIBS dynzone_app dynzone_perception)
 dynzone_add_test(person_tracker_test SOURCES person_tracker_test.cpp LIBS dynzone_perception)
 # Sends raw UDP datagrams to the subscriber, record_bus() and the dynzone binary (`record`).
-dynzone_add_test(perception_lcm_datagram_test SOURCES lcm_datagram_test.cpp LIBS dynzone_app dynzone_perception PkgConfig::LCM)
+dynzone_add_test(perception_lcm_datagram_test THREADS SOURCES lcm_datagram_test.cpp LIBS dynzone_app dynzone_perception PkgConfig::LCM)
 add_dependencies(perception_lcm_datagram_test dynzone)

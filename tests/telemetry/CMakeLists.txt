@@ -1,1 +1,1 @@
-dynzone_add_test(telemetry_test SOURCES telemetry_test.cpp LIBS dynzone_telemetry dynzone_perception dynzone_lcmtypes)
+dynzone_add_test(telemetry_test THREADS SOURCES telemetry_test.cpp LIBS dynzone_telemetry dynzone_perception dynzone_lcmtypes)
