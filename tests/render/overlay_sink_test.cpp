@@ -9,6 +9,7 @@
 #include "app/render/osmesa_renderer.hpp"
 #include "bot_core/image_t.hpp"
 #include "lcmtypes/checked_decode.hpp"
+#include "perception/lcm_datagram.hpp"
 
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
@@ -177,6 +178,15 @@ TEST(OverlaySink, OfferNeverWaitsAndCountsWhatItDrops) {
     EXPECT_TRUE(accepted);
     worst_us = std::max(worst_us, us);
     if (us > 1000) ++over_1ms;
+    if (i == 0) {
+      // The video starts at the first scene the worker takes (t0, overlay_sink.hpp): wait until it
+      // has this one. A loaded machine can leave the worker unscheduled for several offers, and
+      // then the file is rightly shorter.
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+      while (sink.stats().taken == 0 && std::chrono::steady_clock::now() < give_up)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      ASSERT_EQ(sink.stats().taken, 1);
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   const OverlaySinkStats s = sink.finish();
@@ -191,7 +201,8 @@ TEST(OverlaySink, OfferNeverWaitsAndCountsWhatItDrops) {
   EXPECT_EQ(s.taken, s.rendered + s.skipped + s.render_errors);
   EXPECT_EQ(s.render_errors, 0);
   EXPECT_EQ(s.skipped, 0);  // every taken scene starts a new frame period
-  // The video still spans the session: frames at k / 30 s for every k with k / 30 <= 999 / 30.
+  // The video still spans the session from the first scene: frames at k / 30 s for every k with
+  // k / 30 <= 999 / 30.
   EXPECT_EQ(s.video_frames, kOffers);
   EXPECT_EQ(static_cast<int>(read_video(path).size()), kOffers);
 }
@@ -272,17 +283,20 @@ TEST(OverlaySink, ScenesGoingBackInTimeAreSkipped) {
   EXPECT_EQ(s.video_frames, 3);
 }
 
-// Raw bytes of every message on one channel. Subscribed through liblcm's C API: UBSan's vptr
-// check rejects the C++ wrapper's untyped member-function subscription (lcm-cpp-impl.hpp:108,
-// LCM 1.3.1) in the sanitizer build.
+// Raw bytes of every message on one channel; a malformed datagram (a size liblcm cannot have
+// received, perception/lcm_datagram.hpp) is counted instead of read. Subscribed through liblcm's
+// C API: UBSan's vptr check rejects the C++ wrapper's untyped member-function subscription
+// (lcm-cpp-impl.hpp:108, LCM 1.3.1) in the sanitizer build.
 struct Collector {
   std::mutex mutex;
   std::vector<std::vector<std::uint8_t>> messages;
+  int malformed = 0;
   static void on_message(const lcm_recv_buf_t* buffer, const char* /*channel*/, void* self) {
     auto& collector = *static_cast<Collector*>(self);
-    const auto* bytes = static_cast<const std::uint8_t*>(buffer->data);
+    const auto bytes = perception::lcm_message_bytes(buffer->data, buffer->data_size);
     const std::lock_guard lock(collector.mutex);
-    collector.messages.emplace_back(bytes, bytes + buffer->data_size);
+    if (bytes) collector.messages.emplace_back(bytes->begin(), bytes->end());
+    else ++collector.malformed;
   }
   lcm_subscription_t* subscribe(lcm::LCM& lcm, const std::string& channel) {
     return lcm_subscribe(lcm.getUnderlyingLCM(), channel.c_str(), &Collector::on_message, this);
@@ -346,6 +360,7 @@ TEST(OverlaySink, StreamImagesDecodeToTheRenderedFrameAtTheConfiguredRate) {
 
   EXPECT_EQ(s.images_published, 20);
   EXPECT_EQ(s.publish_errors, 0);
+  EXPECT_EQ(received.malformed, 0);
   ASSERT_NEAR(static_cast<double>(received.messages.size()), 20.0, 1.0);
 
   // Oracle: an independent renderer draws the scene of the message's utime (renders are
