@@ -75,6 +75,11 @@ int count_runs(const std::string& dir, const std::string& suffix = ".json", bool
   return n;
 }
 
+std::vector<std::string> joined(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
 void expect_error(const Result& r, const std::string& message) {
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.err.find(message), std::string::npos) << "stderr: " << r.err;
@@ -136,11 +141,7 @@ TEST(SimCli, SimWritesTheSeriesMetricsAndPlots) {
 TEST(SimCli, CampaignSummaryIsTheSameWithAnyJobsAndSharding) {
   const TempDir tmp;
   const std::vector<std::string> plan = {"campaign", "--runs", "2", "--approaches", "1,2,3", "--waypoints", "1", "--seed", "11", "--no-plots"};
-  auto with = [&](std::vector<std::string> extra) {
-    std::vector<std::string> a = plan;
-    a.insert(a.end(), extra.begin(), extra.end());
-    return a;
-  };
+  auto with = [&](const std::vector<std::string>& extra) { return joined(plan, extra); };
   Result r = run_binary(tmp, with({"--jobs", "1", "--out", tmp / "A"}));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("| Approach | t_s [s] | r_sz,1 [m] |"), std::string::npos) << r.out;
@@ -171,11 +172,7 @@ TEST(SimCli, CampaignSummaryIsTheSameWithAnyJobsAndSharding) {
 TEST(SimCli, EncounterCampaignCountsContactsPerGroupAndResumes) {
   const TempDir tmp;
   const std::vector<std::string> plan = {"campaign", "--encounters", "4", "--approaches", "1", "--seed", "3", "--no-plots"};
-  auto with = [&](std::vector<std::string> extra) {
-    std::vector<std::string> a = plan;
-    a.insert(a.end(), extra.begin(), extra.end());
-    return a;
-  };
+  auto with = [&](const std::vector<std::string>& extra) { return joined(plan, extra); };
   Result r = run_binary(tmp, with({"--jobs", "2", "--out", tmp / "A"}));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("| Group | encounters | contacts while moving |"), std::string::npos) << r.out;
