@@ -14,6 +14,7 @@ option(DYNZONE_TESTS "Build the GoogleTest suite" ON)
 option(DYNZONE_BENCH "Build the Google Benchmark programs" ON)
 option(DYNZONE_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DYNZONE_TSAN "Build everything with ThreadSanitizer (scripts/test --thread builds the threaded tests only)" OFF)
+option(DYNZONE_WERROR "Turn our targets' warnings into errors (scripts/test, CI)" OFF)
 option(DYNZONE_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments everything with ASan)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
@@ -44,14 +45,14 @@ if(DYNZONE_FUZZ)
   add_link_options(-fsanitize=address)
 endif()
 
-# Warnings apply to our own targets only, through this private interface target.
+# Warnings apply to our own targets only, through this private interface target. Not
+# -Wnull-dereference: GCC 12 reports it only inside libstdc++ (basic_string, streambuf) inlined
+# into our code, never in it.
 add_library(dynzone_warnings INTERFACE)
 target_compile_options(dynzone_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
-                                                  -Wold-style-cast -Wnull-dereference -Wimplicit-fallthrough)
-if(DYNZONE_TSAN)
-  # GCC 12 with -fsanitize=thread reports "potential null pointer dereference" inside libstdc++
-  # (basic_string, streambuf) where the other builds report nothing.
-  target_compile_options(dynzone_warnings INTERFACE -Wno-null-dereference)
+                                                  -Wold-style-cast -Wimplicit-fallthrough)
+if(DYNZONE_WERROR)
+  target_compile_options(dynzone_warnings INTERFACE -Werror)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

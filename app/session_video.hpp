@@ -35,7 +35,7 @@ render::RenderScene cycle_scene(const robot::Model& model, const sim::CycleSampl
 
 class SessionVideo {
  public:
-  /// Opens the outputs; reasons for disabled ones are returned by take_notes().
+  /// Opens the outputs; the reasons for disabled ones are in notes().
   SessionVideo(const robot::Model& model, const SessionVideoOptions& options, const std::string& out_dir, bool drop_frames,
                const std::string& approach);
 

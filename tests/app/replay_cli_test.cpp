@@ -278,7 +278,9 @@ TEST(Live, StopsWithoutSkeletonsAndGoesWhenTheyArrive) {
 #ifdef DYNZONE_SANITIZE
   // The sanitizer build runs slower than the 1 kHz real-time loop: its cycles are late beyond the
   // allowance, and a robot whose cycles are late must not restart. That much is checked there.
-  if (!restarted) EXPECT_TRUE(late) << "stayed stopped without a missed deadline:\n" << out;
+  if (!restarted) {
+    EXPECT_TRUE(late) << "stayed stopped without a missed deadline:\n" << out;
+  }
 #else
   EXPECT_TRUE(restarted) << out;
   (void)late;

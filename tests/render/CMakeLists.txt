@@ -14,5 +14,6 @@ dynzone_add_test(render_command_test SOURCES render_command_test.cpp ${PROJECT_S
 if(NOT TARGET PkgConfig::LCM)
   pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 endif()
-dynzone_add_test(render_overlay_sink_test THREADS SOURCES overlay_sink_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/osmesa_lsan_suppressions.cpp
+dynzone_add_test(render_overlay_sink_test THREADS SOURCES overlay_sink_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/counting_allocator.cpp
+                 ${PROJECT_SOURCE_DIR}/tests/support/osmesa_lsan_suppressions.cpp
                  LIBS dynzone_render dynzone_lcmtypes dynzone_perception PkgConfig::LCM opencv_core opencv_imgcodecs opencv_videoio)

@@ -10,6 +10,7 @@
 #include "bot_core/image_t.hpp"
 #include "lcmtypes/checked_decode.hpp"
 #include "perception/lcm_datagram.hpp"
+#include "tests/support/counting_allocator.hpp"
 
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
@@ -25,7 +26,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <new>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -33,28 +33,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-// Counts the calling thread's allocations while `counting` is set (OfferDoesNotAllocate). Every
-// other allocation of the program goes through unchanged.
-namespace {
-thread_local bool counting = false;
-thread_local long allocations = 0;
-}  // namespace
-void* operator new(std::size_t size) {
-  if (counting) ++allocations;
-  if (void* p = std::malloc(size != 0 ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-// noinline: inlined next to a new-expression, GCC 12 takes free() for a mismatched deallocation.
-[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-// The nothrow forms too: LLVM (Mesa's llvmpipe) allocates with them and frees with the plain
-// delete, which ASan reports as a mismatch if only the plain forms are replaced.
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  if (counting) ++allocations;
-  return std::malloc(size != 0 ? size : 1);
-}
-[[gnu::noinline]] void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
 namespace dynzone::app::render {
 namespace {
@@ -241,11 +219,10 @@ TEST(OverlaySink, BlockingModeWritesOneFramePerPeriodOfSessionTime) {
 
 TEST(OverlaySink, OfferDoesNotAllocate) {
   {  // the counter sees an allocation
-    allocations = 0;
-    counting = true;
+    test::AllocationCounter counter;
     auto probe = std::make_unique<std::vector<int>>(10);
-    counting = false;
-    ASSERT_GE(allocations, 2);
+    counter.stop();
+    ASSERT_GE(counter.allocations(), 2);
   }
   for (const bool drop_frames : {true, false}) {
     OverlaySinkParams params = video_params(temp_path("no_allocation.mp4"), 320, 240, 30.0);
@@ -259,11 +236,10 @@ TEST(OverlaySink, OfferDoesNotAllocate) {
     }
     long during_offers = 0;
     for (const RenderScene& scene : scenes) {
-      allocations = 0;
-      counting = true;
+      test::AllocationCounter counter;
       const bool accepted = sink.offer(scene);
-      counting = false;
-      during_offers += allocations;
+      counter.stop();
+      during_offers += counter.allocations();
       EXPECT_TRUE(accepted);
     }
     EXPECT_EQ(during_offers, 0) << (drop_frames ? "dropping" : "blocking");

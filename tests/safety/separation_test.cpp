@@ -91,7 +91,7 @@ TEST(Separation, TermsMatchABruteForceIntegration) {
         const double dt = t_stop / n_s;
         const Tips m = tips(stop, j * dt, k);
         double best_gap = 1e300;
-        Eigen::Vector3d delta;
+        Eigen::Vector3d delta = Eigen::Vector3d::Zero();
         for (int h = 0; h < human.count; ++h) {
           const Segment moved{human.capsules[h].axis.a_m + shift, human.capsules[h].axis.b_m + shift};
           const auto [p, q] = closest_brute(m.axis, moved);

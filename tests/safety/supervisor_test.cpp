@@ -2,6 +2,7 @@
 // reference's continuity, and no allocation on the `exact` path (a counting allocator).
 #include "safety/supervisor.hpp"
 
+#include "tests/support/counting_allocator.hpp"
 #include "tests/support/panda.hpp"
 #include "tests/support/table1.hpp"
 
@@ -10,25 +11,9 @@
 #include "safety/stop_time.hpp"
 #include "safety/task_generator.hpp"
 
-#include <atomic>
 #include <cmath>
 #include <functional>
-#include <cstdlib>
-#include <new>
 #include <random>
-
-// Counting allocator: every operator new in this test program passes through here.
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace dynzone::safety {
 namespace {
@@ -215,14 +200,13 @@ TEST(Supervisor, ExactPathDoesNotAllocate) {
     p.approach = approach;
     Supervisor sup(panda(), table1(), p);
     const HumanInput near = person_at(0.3, 0.3), far = person_at(5.0, 0.0);
-    g_allocations = 0;
-    g_counting = true;
+    test::AllocationCounter counter;
     for (int cycle = 0; cycle < 1000; ++cycle) {
       const double t0 = cycle * 0.005;
       sup.step(t0, sup.reference(t0), (cycle / 100) % 2 ? near : far);
     }
-    g_counting = false;
-    EXPECT_EQ(g_allocations.load(), 0) << "approach " << to_string(approach);
+    counter.stop();
+    EXPECT_EQ(counter.allocations(), 0) << "approach " << to_string(approach);
   }
 }
 
