@@ -145,18 +145,23 @@ TEST(CalibrateExtrinsics, HandEyeFromFilesThenShow) {
   EXPECT_NE(bad.err.find("dynzone: error: calibrate: missing --method"), std::string::npos) << bad.err;
 }
 
-TEST(CalibrateShow, NonOrthonormalRotationIsNamed) {
-  const fs::path dir = fresh_dir("cmd_show");
-  std::ofstream(dir / "bad.yaml") << R"(format: dynzone-camera-calibration
-version: 1
-X_BaseCamera:
-  rotation: [[1, 0, 0], [0, 1, 0.1], [0, 0, 1]]
-  translation_m: [1, 0, 1]
-intrinsics: {image_width_px: 640, image_height_px: 480, fx_px: 600, fy_px: 600, cx_px: 320, cy_px: 240,
+/// A calibration file with the given X_BaseCamera rows (YAML flow sequences) and valid rest.
+std::string calibration_yaml(const std::string& rotation, const std::string& translation_m) {
+  return "format: dynzone-camera-calibration\n"
+         "version: 1\n"
+         "X_BaseCamera:\n"
+         "  rotation: " + rotation + "\n"
+         "  translation_m: " + translation_m + "\n" +
+         R"(intrinsics: {image_width_px: 640, image_height_px: 480, fx_px: 600, fy_px: 600, cx_px: 320, cy_px: 240,
              distortion_model: plumb_bob, distortion_coefficients: [0, 0, 0, 0, 0]}
 expected_error: {position_error_m: 0.01, workspace_distance_m: 2, sigma_translation_m: 0.001, sigma_rotation_deg: 0.01}
 provenance: {method: target, views: 1, date_utc: "2024-01-01T00:00:00Z", details: ""}
 )";
+}
+
+TEST(CalibrateShow, NonOrthonormalRotationIsNamed) {
+  const fs::path dir = fresh_dir("cmd_show");
+  std::ofstream(dir / "bad.yaml") << calibration_yaml("[[1, 0, 0], [0, 1, 0.1], [0, 0, 1]]", "[1, 0, 1]");
   const CommandResult r = dynzone({"calibrate", "show", (dir / "bad.yaml").string()});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find((dir / "bad.yaml").string() + ": X_BaseCamera.rotation is not orthonormal"), std::string::npos) << r.err;
@@ -164,16 +169,7 @@ provenance: {method: target, views: 1, date_utc: "2024-01-01T00:00:00Z", details
 
 TEST(CalibrateShow, AnImplausibleTranslationIsRefused) {
   const fs::path dir = fresh_dir("cmd_show_far");
-  std::ofstream(dir / "far.yaml") << R"(format: dynzone-camera-calibration
-version: 1
-X_BaseCamera:
-  rotation: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
-  translation_m: [1e300, 0, 1]
-intrinsics: {image_width_px: 640, image_height_px: 480, fx_px: 600, fy_px: 600, cx_px: 320, cy_px: 240,
-             distortion_model: plumb_bob, distortion_coefficients: [0, 0, 0, 0, 0]}
-expected_error: {position_error_m: 0.01, workspace_distance_m: 2, sigma_translation_m: 0.001, sigma_rotation_deg: 0.01}
-provenance: {method: target, views: 1, date_utc: "2024-01-01T00:00:00Z", details: ""}
-)";
+  std::ofstream(dir / "far.yaml") << calibration_yaml("[[1, 0, 0], [0, 1, 0], [0, 0, 1]]", "[1e300, 0, 1]");
   const CommandResult r = dynzone({"calibrate", "show", (dir / "far.yaml").string()});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("dynzone: error: " + (dir / "far.yaml").string() + ": X_BaseCamera.translation_m = [1e+300, 0, 1]"), std::string::npos)
