@@ -59,9 +59,9 @@ void row7(std::FILE* f, const robot::Vector7d& v) {
   for (int i = 0; i < robot::kNumJoints; ++i) std::fprintf(f, ",%.9g", v[i]);
 }
 
-std::string format(const char* fmt, double a = 0.0, double b = 0.0, double c = 0.0) {
+std::string format(const char* fmt, double a = 0.0, double b = 0.0, double c = 0.0, double d = 0.0) {
   char buf[200];
-  std::snprintf(buf, sizeof buf, fmt, a, b, c);
+  std::snprintf(buf, sizeof buf, fmt, a, b, c, d);
   return buf;
 }
 
@@ -87,11 +87,16 @@ class EventTracker {
           if (!human.known) e.text = "no human data: human unknown";
           else if (!(human.gap_s <= params_.max_human_gap_s))
             e.text = format("no skeleton list for %.3f s, limit %.3f s (--max-gap): human unknown", human.gap_s, params_.max_human_gap_s);
-          else
-            e.text = format("human data %.3f s old (%.3f s of it the tracker's latency), limit %.3f s (--max-age): human unknown; ",
-                            human.age_s, human.age_s - human.gap_s, params_.max_human_age_s) +
-                     // The tracker's latency plus 0.1 s: three frames of a 30 Hz tracker.
-                     format("--max-age %.2f would accept this tracker", std::ceil(100.0 * (human.age_s - human.gap_s + 0.1) - 1e-6) / 100.0);
+          else {
+            const double latency_s = human.age_s - human.gap_s;
+            e.text = format("human data %.3f s old (%.3f s of it the tracker's latency, %.3f s since the newest list arrived), "
+                            "limit %.3f s (--max-age): human unknown",
+                            human.age_s, latency_s, human.gap_s, params_.max_human_age_s);
+            // The tracker's latency plus 0.1 s: three frames of a 30 Hz tracker. Where the limit
+            // already allows that, the lists came late or were lost: no other limit to suggest.
+            const double suggested_s = std::ceil(100.0 * (latency_s + 0.1) - 1e-6) / 100.0;
+            if (suggested_s > params_.max_human_age_s) e.text += format("; --max-age %.2f would accept this tracker", suggested_s);
+          }
           break;
         case CycleStatus::kHumanInvalid:
           switch (human.fault) {

@@ -239,6 +239,30 @@ TEST(TrackerFaults, DataAlwaysTooOldIsSaidOnceWithTheLimitThatWouldAcceptIt) {
   for (const ControlSample& c : r.series.control) ASSERT_LT(c.qd_radps.norm(), 1e-3) << "the robot moved at " << c.t_s;
 }
 
+TEST(TrackerFaults, DataTooOldAfterAGapSuggestsNoLimitTheTrackerAlreadyMeets) {
+  // 145 ms of latency fits the 0.25 s limit (with three 30 Hz frames to spare); three lists missing
+  // in every second make the data 0.28 s old. That is the gap's doing: the event says so and does
+  // not suggest the --max-age already in force.
+  const robot::WaypointTrajectory task = test::table1_first(1);
+  SkeletonSession s = test::tracker_session(120, 30.0, 145'000, [](int, double) {
+    return std::vector<Skeleton>{test::standing_person(3.0, 0.0)};
+  });
+  std::erase_if(s.skeletons, [&](const perception::SessionSkeletons& e) {
+    const long i = std::lround((e.log_utime_us - s.skeletons.front().log_utime_us) * 30e-6);
+    return i % 30 >= 10 && i % 30 < 13;
+  });
+  const SimResult r = replay_once(s, task, 3.5);
+  int stale = 0;
+  for (const SessionEvent& e : r.series.events)
+    if (e.kind == EventKind::kStaleInput) {
+      ++stale;
+      EXPECT_NE(e.text.find("0.145 s of it the tracker's latency, 0.1"), std::string::npos) << e.text;
+      EXPECT_NE(e.text.find("s since the newest list arrived"), std::string::npos) << e.text;
+      EXPECT_EQ(e.text.find("would accept"), std::string::npos) << e.text;
+    }
+  EXPECT_GE(stale, 1);
+}
+
 TEST(TrackerFaults, APersonInsideTheZonesAtTheStartHoldsTheRobot) {
   const robot::WaypointTrajectory task = test::table1_first(1);
   // Within 3 cm of the arm in its start configuration for 2 s, then walking away at 1.5 m/s.
