@@ -15,7 +15,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <random>
+#include <string>
+#include <vector>
 
 namespace dynzone::sim {
 namespace {
@@ -138,6 +141,14 @@ SkeletonSession standing_at(const Eigen::Vector2d& p, const std::function<bool(i
   });
 }
 
+/// The texts of a session's stale-input events.
+std::vector<std::string> stale_input_texts(const SimResult& r) {
+  std::vector<std::string> texts;
+  for (const SessionEvent& e : r.series.events)
+    if (e.kind == EventKind::kStaleInput) texts.push_back(e.text);
+  return texts;
+}
+
 TEST(TrackerFaults, EmptyListsDoNotLetTheRobotIntoAStandingPerson) {
   const robot::WaypointTrajectory task = test::table1_first(2);
   const Eigen::Vector2d p = in_the_way(task);
@@ -228,13 +239,9 @@ TEST(TrackerFaults, DataAlwaysTooOldIsSaidOnceWithTheLimitThatWouldAcceptIt) {
     return std::vector<Skeleton>{test::standing_person(3.0, 0.0)};
   });
   const SimResult r = replay_once(s, task, 4.0);
-  int stale = 0;
-  for (const SessionEvent& e : r.series.events)
-    if (e.kind == EventKind::kStaleInput) {
-      ++stale;
-      EXPECT_NE(e.text.find("--max-age 0.50 would accept"), std::string::npos) << e.text;
-    }
-  EXPECT_EQ(stale, 1);
+  const std::vector<std::string> stale = stale_input_texts(r);
+  ASSERT_EQ(stale.size(), 1u);
+  EXPECT_NE(stale[0].find("--max-age 0.50 would accept"), std::string::npos) << stale[0];
   EXPECT_EQ(r.metrics.r_stops, 1);
   for (const ControlSample& c : r.series.control) ASSERT_LT(c.qd_radps.norm(), 1e-3) << "the robot moved at " << c.t_s;
 }
@@ -247,20 +254,18 @@ TEST(TrackerFaults, DataTooOldAfterAGapSuggestsNoLimitTheTrackerAlreadyMeets) {
   SkeletonSession s = test::tracker_session(120, 30.0, 145'000, [](int, double) {
     return std::vector<Skeleton>{test::standing_person(3.0, 0.0)};
   });
+  const std::int64_t t0_us = s.skeletons.front().log_utime_us;
   std::erase_if(s.skeletons, [&](const perception::SessionSkeletons& e) {
-    const long i = std::lround((e.log_utime_us - s.skeletons.front().log_utime_us) * 30e-6);
+    const long i = std::lround(static_cast<double>(e.log_utime_us - t0_us) * 30e-6);
     return i % 30 >= 10 && i % 30 < 13;
   });
-  const SimResult r = replay_once(s, task, 3.5);
-  int stale = 0;
-  for (const SessionEvent& e : r.series.events)
-    if (e.kind == EventKind::kStaleInput) {
-      ++stale;
-      EXPECT_NE(e.text.find("0.145 s of it the tracker's latency, 0.1"), std::string::npos) << e.text;
-      EXPECT_NE(e.text.find("s since the newest list arrived"), std::string::npos) << e.text;
-      EXPECT_EQ(e.text.find("would accept"), std::string::npos) << e.text;
-    }
-  EXPECT_GE(stale, 1);
+  const std::vector<std::string> stale = stale_input_texts(replay_once(s, task, 3.5));
+  EXPECT_FALSE(stale.empty());
+  for (const std::string& text : stale) {
+    EXPECT_NE(text.find("0.145 s of it the tracker's latency, 0.1"), std::string::npos) << text;
+    EXPECT_NE(text.find("s since the newest list arrived"), std::string::npos) << text;
+    EXPECT_EQ(text.find("would accept"), std::string::npos) << text;
+  }
 }
 
 TEST(TrackerFaults, APersonInsideTheZonesAtTheStartHoldsTheRobot) {
