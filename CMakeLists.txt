@@ -71,6 +71,7 @@ add_subdirectory(safety)
 add_subdirectory(lcmtypes)
 add_subdirectory(perception)
 add_subdirectory(telemetry)
+add_subdirectory(bridge)
 add_subdirectory(sim)
 add_subdirectory(app)
 

@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <csignal>
 #include <cstdlib>
 #include <exception>
 #include <iostream>
@@ -14,6 +15,18 @@ std::string data_dir() {
 }
 std::string default_urdf_path() { return data_dir() + "/robots/panda.urdf"; }
 std::string default_params_path() { return data_dir() + "/robots/panda_params.yaml"; }
+
+namespace {
+std::atomic<bool> g_interrupt{false};
+void on_interrupt(int) { g_interrupt.store(true); }
+}  // namespace
+
+const std::atomic<bool>& catch_interrupts() {
+  g_interrupt = false;
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
+  return g_interrupt;
+}
 
 int run(int argc, char** argv) {
   CLI::App app{"dynzone: dynamic safety zones for a Franka Emika Panda next to a human"};

@@ -1,6 +1,7 @@
 #pragma once
 // The `dynzone` command line: every subcommand is registered here and implemented in app/cmd_*.cpp.
 
+#include <atomic>
 #include <string>
 
 namespace CLI {
@@ -18,6 +19,10 @@ int run(int argc, char** argv);
 std::string data_dir();
 std::string default_urdf_path();
 std::string default_params_path();
+
+/// From now on SIGINT and SIGTERM set the returned flag instead of ending the process, so a
+/// session or driver ends at its next cycle and keeps what it has; the flag is cleared first.
+const std::atomic<bool>& catch_interrupts();
 
 // Registration of each command group; one file per group (app/cmd_<group>.cpp).
 void add_robot_commands(CLI::App& app);

@@ -6,6 +6,7 @@
 #include "app/session_observer.hpp"
 #include "app/session_setup.hpp"
 #include "app/session_video.hpp"
+#include "bridge/lcm_panda.hpp"
 #include "calibration/calibration_file.hpp"
 #include "perception/bus_recorder.hpp"
 #include "perception/event_log.hpp"
@@ -21,7 +22,6 @@
 
 #include <atomic>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -29,16 +29,6 @@
 
 namespace dynzone::app {
 namespace {
-
-std::atomic<bool> g_interrupt{false};
-void on_session_interrupt(int) { g_interrupt.store(true); }
-
-/// SIGINT and SIGTERM end the session at the next cycle, keeping everything recorded so far.
-void catch_interrupts() {
-  g_interrupt = false;
-  std::signal(SIGINT, on_session_interrupt);
-  std::signal(SIGTERM, on_session_interrupt);
-}
 
 /// Options of the supervisor and the task, shared by replay and live.
 struct SessionCli {
@@ -109,6 +99,59 @@ struct SessionCli {
     s.info.task = s.task.task;
     s.info.seed = s.task.seed;
     return s;
+  }
+};
+
+/// Which robot a session drives: the Bullet Panda in this process, or a Panda over
+/// drake-franka-driver's LCM protocol (bridge/lcm_panda.hpp; `dynzone robot driver --sim` without one).
+struct RobotCli {
+  std::string robot = "sim";
+  std::string mode = "velocity";
+  bridge::LcmPandaParams params;
+
+  void add_to(CLI::App& cmd) {
+    cmd.add_option("--robot", robot, "sim (the Bullet Panda in this process) or lcm (a Panda behind drake-franka-driver, or `dynzone robot driver --sim`)")
+        ->capture_default_str();
+    cmd.add_option("--robot-mode", mode, "--robot lcm: velocity or position commands (the driver's --control_mode)")->capture_default_str();
+    cmd.add_option("--max-status-age", params.max_status_age_s, "--robot lcm: a robot status older than this stops the robot [s]")
+        ->capture_default_str();
+    cmd.add_option("--robot-lost-after", params.lost_after_s, "--robot lcm: no status for this long ends the session [s]")->capture_default_str();
+    cmd.add_option("--status-channel", params.status_channel, "--robot lcm: status channel")->capture_default_str();
+    cmd.add_option("--command-channel", params.command_channel, "--robot lcm: command channel")->capture_default_str();
+  }
+
+  /// The plant of a `--robot lcm` session on `url`, its first status seen at the task's start;
+  /// null for `--robot sim`. Throws std::runtime_error naming what is wrong.
+  std::unique_ptr<bridge::LcmPanda> open(const robot::Model& model, const std::string& url, const robot::Vector7d& q_start, bool realtime) const {
+    if (robot == "sim") return nullptr;
+    if (robot != "lcm") throw std::runtime_error("--robot '" + robot + "' is not a robot: sim or lcm");
+    if (!realtime) throw std::runtime_error("--robot lcm drives a robot in real time: add --realtime");
+    bridge::LcmPandaParams p = params;
+    p.lcm_url = url;
+    p.mode = bridge::parse_control_mode(mode, "--robot-mode");
+    if (!(p.max_status_age_s >= 0.002 && p.max_status_age_s <= 1.0))
+      throw std::runtime_error("--max-status-age " + std::to_string(p.max_status_age_s) + " must be in [0.002, 1] s");
+    if (!(p.lost_after_s >= p.max_status_age_s && p.lost_after_s <= 10.0))
+      throw std::runtime_error("--robot-lost-after " + std::to_string(p.lost_after_s) + " must be in [--max-status-age, 10] s");
+    auto plant = std::make_unique<bridge::LcmPanda>(model, p);
+    constexpr double kWaitForRobot_s = 5.0, kStartTolerance_rad = 0.01;
+    plant->wait_until_ready(q_start, kWaitForRobot_s, kStartTolerance_rad);
+    std::printf("  robot: a Panda over LCM on '%s': status on %s (older than %.3f s stops, %.3f s ends the session), %s commands on %s\n",
+                url.c_str(), p.status_channel.c_str(), p.max_status_age_s, p.lost_after_s, bridge::to_string(p.mode), p.command_channel.c_str());
+    return plant;
+  }
+
+  /// After the session: what went over the wire; throws (exit 1) if a robot fault ended it.
+  static void finish(const bridge::LcmPanda* plant, const sim::SimResult& result) {
+    if (!plant) return;
+    const bridge::LcmPandaStats st = plant->stats();
+    std::printf("robot: %lld statuses (%lld rejected%s%s), %lld commands sent (%lld failed); status -> command p50 %.3f ms, p99 %.3f ms, "
+                "p99.9 %.3f ms, max %.3f ms\n",
+                static_cast<long long>(st.statuses), static_cast<long long>(st.statuses_rejected), st.first_problem.empty() ? "" : "; first: ",
+                st.first_problem.c_str(), static_cast<long long>(st.commands_sent), static_cast<long long>(st.publish_errors),
+                1e3 * st.latency_p50_s, 1e3 * st.latency_p99_s, 1e3 * st.latency_p999_s, 1e3 * st.latency_max_s);
+    if (result.series.end_reason == sim::EndReason::kRobotFault)
+      throw std::runtime_error("the robot ended the session at t = " + std::to_string(result.series.t_end_s) + " s: " + plant->describe_fault());
   }
 };
 
@@ -206,6 +249,8 @@ void add_replay_commands(CLI::App& app) {
     bool once = false;
     bool realtime = false;
     std::string telemetry;
+    RobotCli robot;
+    std::string lcm_url;
     CLI::Option* seed = nullptr;
   };
   auto ro = std::make_shared<ReplayOptions>();
@@ -217,6 +262,8 @@ void add_replay_commands(CLI::App& app) {
   replay->add_flag("--realtime", ro->realtime, "run at the recorded pace (default: as fast as possible, deterministic)");
   replay->add_option("--telemetry", ro->telemetry,
                      "publish telemetry on this LCM URL, or 'off' (default: off; with --realtime " + std::string(telemetry::kDefaultLcmUrl) + ")");
+  ro->robot.add_to(*replay);
+  replay->add_option("--lcm-url", ro->lcm_url, "--robot lcm: the robot's LCM bus (default: LCM's default, $LCM_DEFAULT_URL)");
   replay->add_option("--out", ro->session.out, "output folder")->capture_default_str();
   replay->callback([ro] {
     const robot::Model model = robot::load_model(default_urdf_path(), default_params_path());
@@ -244,6 +291,7 @@ void add_replay_commands(CLI::App& app) {
     std::printf("  approach %d (%s), %s, nominal %.1f s, xi %.3f m%s\n", s.info.approach, s.info.solver.c_str(), s.task.describe().c_str(),
                 task.duration_s(), s.config.supervisor.separation.xi_m, ro->realtime ? ", at the recorded pace" : "");
     std::fputs(describe_rules(s.config.supervisor, ro->realtime).c_str(), stdout);
+    const std::unique_ptr<bridge::LcmPanda> plant = ro->robot.open(model, ro->lcm_url, task.waypoints().front(), ro->realtime);
     std::fflush(stdout);
 
     const std::string url = ro->telemetry.empty() ? (ro->realtime ? telemetry::kDefaultLcmUrl : "off") : ro->telemetry;
@@ -257,20 +305,21 @@ void add_replay_commands(CLI::App& app) {
     sim::SessionOptions options;
     options.observer = &observer;
     options.realtime = ro->realtime;
+    options.plant = plant.get();
     // Ctrl-C or SIGTERM ends the session at the next cycle; what ran so far is written.
-    catch_interrupts();
-    options.interrupt = &g_interrupt;
+    options.interrupt = &catch_interrupts();
     sim::SimResult result = sim::run_session(model, task, s.config, human, options);
     observer.finish();
     print_telemetry(publisher.get(), url);
     finish_outputs(model, result, s.info, s.config, task, ro->session.out, !ro->session.no_plots, ro->session.video, live_video.get());
     if (result.series.end_reason == sim::EndReason::kInterrupted) std::printf("(interrupted: the outputs cover the session so far)\n");
+    RobotCli::finish(plant.get(), result);
   });
 
   // ---- live ----
   struct LiveOptions {
     SessionCli session;
-    std::string robot = "sim";
+    RobotCli robot;
     std::string human = "lcm";
     std::string lcm_url = telemetry::kDefaultLcmUrl;
     std::string telemetry;
@@ -279,8 +328,8 @@ void add_replay_commands(CLI::App& app) {
   };
   auto lo = std::make_shared<LiveOptions>();
   lo->session.out = "live_out";
-  CLI::App* live = app.add_subcommand("live", "Live session: skeletons from a tracker over LCM, the Bullet Panda in real time");
-  live->add_option("--robot", lo->robot, "robot backend: sim (the Bullet Panda)")->capture_default_str();
+  CLI::App* live = app.add_subcommand("live", "Live session: skeletons from a tracker over LCM, the Bullet Panda or a Panda over LCM, in real time");
+  lo->robot.add_to(*live);
   live->add_option("--human", lo->human, "human source: lcm (hrc.human_skeleton_list_t from any tracker bridge)")->capture_default_str();
   lo->session.add_to(*live, lo->seed);
   live->add_option("--lcm-url", lo->lcm_url, "LCM bus of the skeletons")->capture_default_str();
@@ -288,8 +337,6 @@ void add_replay_commands(CLI::App& app) {
   live->add_option("--duration", lo->duration_s, "end after this many seconds (default: when the task is finished, or Ctrl-C)");
   live->add_option("--out", lo->session.out, "output folder")->capture_default_str();
   live->callback([lo] {
-    if (lo->robot != "sim")
-      throw std::runtime_error("--robot '" + lo->robot + "' is not available: this build drives the Bullet Panda (sim) only");
     if (lo->human != "lcm") throw std::runtime_error("--human '" + lo->human + "' is not available: lcm is the live human source");
     if (!(lo->duration_s >= 0.0)) throw std::runtime_error("--duration must be >= 0");
     const robot::Model model = robot::load_model(default_urdf_path(), default_params_path());
@@ -302,10 +349,11 @@ void add_replay_commands(CLI::App& app) {
     perception::SkeletonSubscriber subscriber(lo->lcm_url, lo->session.channel, limits);
     sim::LiveHuman human(subscriber, perception::HumanBodyParams{}, s.X_BaseCamera, limits.max_bodies, s.tracker);
     const robot::WaypointTrajectory task(s.task.waypoints, s.task.t_wp_s);
-    std::printf("dynzone live: Bullet Panda, skeletons on %s channel %s; approach %d (%s), %s, xi %.3f m; Ctrl-C ends\n",
-                lo->lcm_url.c_str(), lo->session.channel.c_str(), s.info.approach, s.info.solver.c_str(), s.task.describe().c_str(),
+    std::printf("dynzone live: %s, skeletons on %s channel %s; approach %d (%s), %s, xi %.3f m; Ctrl-C ends\n",
+                lo->robot.robot == "lcm" ? "a Panda over LCM" : "Bullet Panda", lo->lcm_url.c_str(), lo->session.channel.c_str(), s.info.approach, s.info.solver.c_str(), s.task.describe().c_str(),
                 s.config.supervisor.separation.xi_m);
     std::fputs(describe_rules(s.config.supervisor, true).c_str(), stdout);
+    const std::unique_ptr<bridge::LcmPanda> plant = lo->robot.open(model, lo->lcm_url, task.waypoints().front(), true);
     std::fflush(stdout);
     const std::string url = lo->telemetry.empty() ? lo->lcm_url : lo->telemetry;
     std::unique_ptr<telemetry::TelemetryPublisher> publisher = open_telemetry(url);
@@ -322,8 +370,8 @@ void add_replay_commands(CLI::App& app) {
     sim::SessionOptions options;
     options.observer = &observer;
     options.realtime = true;
-    catch_interrupts();
-    options.interrupt = &g_interrupt;
+    options.plant = plant.get();
+    options.interrupt = &catch_interrupts();
     sim::SimResult result = sim::run_session(model, task, s.config, human, options);
     observer.finish();
     const perception::SubscriberStats st = subscriber.stats();
@@ -336,6 +384,7 @@ void add_replay_commands(CLI::App& app) {
                 static_cast<long long>(observer.metrics().deadline_misses), observer.metrics().cycle_lateness_max_s);
     print_telemetry(publisher.get(), url);
     finish_outputs(model, result, s.info, s.config, task, lo->session.out, !lo->session.no_plots, lo->session.video, live_video.get());
+    RobotCli::finish(plant.get(), result);
   });
 
   // ---- record ----
@@ -355,14 +404,14 @@ void add_replay_commands(CLI::App& app) {
   record->add_option("--flush-ms", rec->flush_ms, "flush to disk at least this often [ms]")->capture_default_str();
   record->callback([rec] {
     rec->params.flush_interval = std::chrono::milliseconds(rec->flush_ms);
-    catch_interrupts();
+    const std::atomic<bool>& interrupt = catch_interrupts();
     // A raw pointer: the options own this callback, so capturing the shared_ptr would be a cycle.
     rec->params.on_subscribed = [r = rec.get()] {
       std::printf("dynzone record: %s channels /%s/ -> %s; recording, Ctrl-C ends\n", r->params.lcm_url.c_str(),
                   r->params.channels.c_str(), r->out.c_str());
       std::fflush(stdout);
     };
-    const perception::RecorderStats st = perception::record_bus(rec->params, rec->out, g_interrupt);
+    const perception::RecorderStats st = perception::record_bus(rec->params, rec->out, interrupt);
     std::printf("recorded %lld events (%lld bytes) into %s\n", static_cast<long long>(st.events), static_cast<long long>(st.bytes),
                 rec->out.c_str());
     for (const auto& [channel, n] : st.per_channel) std::printf("  %-24s %lld\n", channel.c_str(), static_cast<long long>(n));

@@ -1,11 +1,17 @@
 // `dynzone robot info` and `dynzone robot tau`: commands for users checking the model.
+// `dynzone robot driver --sim`: the Bullet Panda behind drake-franka-driver's LCM protocol
+// (bridge/driver_sim.hpp), the peer of `--robot lcm` sessions where there is no Panda.
 #include "app/cli.hpp"
+#include "app/scenario.hpp"
+#include "app/session_setup.hpp"
+#include "bridge/driver_sim.hpp"
 #include "robot/dynamics.hpp"
 #include "robot/model.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -82,10 +88,52 @@ void print_info(const robot::Model& m, const ModelOptions& files) {
   }
 }
 
+struct DriverOptions {
+  ModelOptions files;
+  bool sim = false;
+  std::string mode = "velocity";
+  std::string scenario;
+  std::int64_t seed = -1;
+  int waypoints = 5;
+  std::string q0;
+  bridge::DriverSimParams params;
+};
+
+void run_driver(const DriverOptions& o) {
+  if (!o.sim)
+    throw std::runtime_error("robot driver needs --sim: a real Panda is driven by drake-franka-driver's franka_driver_v4 "
+                             "(docs/sessions.md), which speaks the same protocol");
+  const robot::Model model = robot::load_model(o.files.urdf, o.files.params);
+  bridge::DriverSimParams p = o.params;
+  p.mode = bridge::parse_control_mode(o.mode, "--control-mode");
+  if (!(p.expire_s > 0.0 && p.expire_s <= 10.0)) throw std::runtime_error("--expire-sec " + num(p.expire_s) + " must be in (0, 10] s");
+  if (o.seed < -1) throw std::runtime_error("--seed " + std::to_string(o.seed) + " must be >= 0");
+  const std::string scenario = o.seed >= 0 ? "" : o.scenario.empty() ? data_dir() + "/scenarios/table1.yaml" : o.scenario;
+  const TaskChoice task = o.q0.empty() ? choose_task(model, scenario, static_cast<std::uint64_t>(std::max<std::int64_t>(o.seed, 0)), o.waypoints) : TaskChoice{};
+  p.q0_rad = o.q0.empty() ? task.waypoints.front() : parse_joint_vector(o.q0, "--q0");
+  for (int i = 0; i < robot::kNumJoints; ++i)
+    if (!(p.q0_rad[i] >= model.limits.q_min_rad[i] && p.q0_rad[i] <= model.limits.q_max_rad[i]))
+      throw std::runtime_error("--q0[" + std::to_string(i + 1) + "] = " + num(p.q0_rad[i]) + " rad is outside joint " + std::to_string(i + 1) +
+                               "'s range [" + num(model.limits.q_min_rad[i]) + ", " + num(model.limits.q_max_rad[i]) + "]");
+  const std::atomic<bool>& interrupt = catch_interrupts();
+  const bridge::DriverSimStats st = bridge::run_driver_sim(model, p, interrupt, [&] {
+    std::printf("dynzone robot driver: simulated Panda on '%s': status on %s at %.0f Hz, commands on %s in %s mode, expire %.3f s, "
+                "low-pass %.0f Hz; start %s; running, Ctrl-C ends\n",
+                p.lcm_url.c_str(), p.status_channel.c_str(), 1.0 / p.tick_s, p.command_channel.c_str(), bridge::to_string(p.mode), p.expire_s,
+                p.low_pass_hz, o.q0.empty() ? ("the first way point of " + task.describe()).c_str() : "--q0");
+    std::fflush(stdout);
+  });
+  std::printf("driver: %lld ticks (%lld skipped), %lld commands received (%lld did not decode), %lld ticks without a fresh command, "
+              "joint travel %.4f rad\n",
+              static_cast<long long>(st.ticks), static_cast<long long>(st.skipped_ticks), static_cast<long long>(st.commands),
+              static_cast<long long>(st.undecodable), static_cast<long long>(st.expired_ticks), st.travel_rad);
+  if (!st.error.empty()) throw std::runtime_error("the simulated robot went into its error state (robot_mode reflex): " + st.error);
+}
+
 }  // namespace
 
 void add_robot_commands(CLI::App& app) {
-  CLI::App* robot_cmd = app.add_subcommand("robot", "Inspect the robot model");
+  CLI::App* robot_cmd = app.add_subcommand("robot", "Inspect the robot model; run the simulated robot driver");
   robot_cmd->require_subcommand(1);
 
   auto info_files = std::make_shared<ModelOptions>();
@@ -147,6 +195,22 @@ void add_robot_commands(CLI::App& app) {
                   m.limits.tau_max_Nm[i], std::abs(total[i]) > m.limits.tau_max_Nm[i] ? "  over limit" : "");
     std::printf("rigid = M(q) qdd + C(q, qd) qd + g(q) (gravity shown on its own too); total = rigid + friction\n");
   });
+
+  auto d = std::make_shared<DriverOptions>();
+  CLI::App* driver = robot_cmd->add_subcommand("driver", "The robot behind drake-franka-driver's LCM protocol: --sim runs the Bullet Panda");
+  d->files.add_to(*driver);
+  driver->add_flag("--sim", d->sim, "simulate the Panda (Bullet) instead of driving one");
+  driver->add_option("--lcm-url", d->params.lcm_url, "LCM bus (default: LCM's default, $LCM_DEFAULT_URL)");
+  driver->add_option("--expire-sec", d->params.expire_s, "drop commands older than this [s]")->capture_default_str();
+  driver->add_option("--control-mode", d->mode, "velocity or position (commands of another mode are an error)")->capture_default_str();
+  driver->add_option("--status-channel", d->params.status_channel, "status channel")->capture_default_str();
+  driver->add_option("--command-channel", d->params.command_channel, "command channel")->capture_default_str();
+  CLI::Option* scenario = driver->add_option("--scenario", d->scenario, "start at this task's first way point (default: data/scenarios/table1.yaml)");
+  CLI::Option* seed = driver->add_option("--seed", d->seed, "start at the first way point of the random task of this seed (as replay --seed)");
+  driver->add_option("--waypoints", d->waypoints, "way points of that random task")->capture_default_str();
+  driver->add_option("--q0", d->q0, "start here instead: 7 joint positions [rad]")->excludes(scenario)->excludes(seed);
+  seed->excludes(scenario);
+  driver->callback([d] { run_driver(*d); });
 }
 
 }  // namespace dynzone::app

@@ -8,6 +8,7 @@ add_library(dynzone_robot
   kinematics.cpp
   trajectory.cpp
   tracking_controller.cpp
+  plant.cpp
 )
 target_include_directories(dynzone_robot PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dynzone_robot
@@ -18,5 +19,5 @@ set_source_files_properties(dynamics.cpp kinematics.cpp PROPERTIES COMPILE_OPTIO
 
 # The Bullet plant: its own target so that Bullet stays private to it.
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
-add_library(dynzone_robot_bullet bullet_panda.cpp)
+add_library(dynzone_robot_bullet bullet_panda.cpp bullet_plant.cpp)
 target_link_libraries(dynzone_robot_bullet PUBLIC dynzone_robot PRIVATE PkgConfig::BULLET dynzone_warnings)

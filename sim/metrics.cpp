@@ -91,6 +91,7 @@ SimMetrics compute_metrics(const TimeSeries& series, const MetricsParams& params
     throw std::invalid_argument("compute_metrics: the time series is empty");
   SimMetrics m;
   m.finished = series.finished;
+  m.end_reason = series.end_reason;
   m.t_time_s = series.t_end_s;
 
   const std::vector<Interval> braking = braking_intervals(series), standstill = standstill_intervals(series);
@@ -205,6 +206,7 @@ const char* to_string(EndReason reason) {
     case EndReason::kTimeLimit: return "time_limit";
     case EndReason::kSourceEnded: return "source_ended";
     case EndReason::kInterrupted: return "interrupted";
+    case EndReason::kRobotFault: return "robot_fault";
   }
   return "unknown";
 }
@@ -230,6 +232,7 @@ std::string metrics_to_json(const RunInfo& info, const SimMetrics& m) {
   j["seed"] = info.seed;
   j["run"] = info.run;
   j["finished"] = m.finished;
+  j["end_reason"] = to_string(m.end_reason);
   j["t_time_s"] = number(m.t_time_s);
   j["r_idle_pct"] = number(m.r_idle_pct);
   j["c_act_ws_pct"] = number(m.c_act_ws_pct);
@@ -281,6 +284,10 @@ void metrics_from_json(const std::string& text, const std::string& where, RunInf
     info.seed = get("seed").get<std::int64_t>();
     info.run = get("run").get<int>();
     m.finished = get("finished").get<bool>();
+    m.end_reason = m.finished ? EndReason::kFinished : EndReason::kTimeLimit;
+    if (j.is_object() && j.contains("end_reason"))
+      for (const EndReason r : {EndReason::kFinished, EndReason::kTimeLimit, EndReason::kSourceEnded, EndReason::kInterrupted, EndReason::kRobotFault})
+        if (j.at("end_reason") == to_string(r)) m.end_reason = r;
     m.t_time_s = num(get("t_time_s"));
     m.r_idle_pct = num(get("r_idle_pct"));
     m.c_act_ws_pct = num(get("c_act_ws_pct"));

@@ -105,7 +105,7 @@ struct SessionEvent {
 };
 
 /// Why a session ended.
-enum class EndReason { kFinished, kTimeLimit, kSourceEnded, kInterrupted };
+enum class EndReason { kFinished, kTimeLimit, kSourceEnded, kInterrupted, kRobotFault };
 const char* to_string(EndReason reason);
 
 struct TimeSeries {
@@ -140,6 +140,7 @@ std::vector<Interval> standstill_intervals(const TimeSeries& series);
 
 struct SimMetrics {
   bool finished = false;
+  EndReason end_reason = EndReason::kFinished;  ///< Why the session ended (metrics.json "end_reason").
   double t_time_s = 0.0;
   double r_idle_pct = 0.0;
   double c_act_ws_pct = 0.0;          ///< NaN if the human never entered the workspace.

@@ -1,6 +1,6 @@
 #include "sim/sim_runner.hpp"
 
-#include "robot/bullet_panda.hpp"
+#include "robot/bullet_plant.hpp"
 #include "robot/kinematics.hpp"
 
 #include <algorithm>
@@ -10,6 +10,7 @@
 #include <cstring>
 #include <cerrno>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -205,9 +206,10 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
 
   const auto wall_begin = std::chrono::steady_clock::now();
   safety::Supervisor supervisor(model, task, config.supervisor);
-  const robot::TrackingController controller(model, config.controller);
-  robot::BulletPanda plant(model);
-  plant.set_state(task.waypoints().front(), robot::Vector7d::Zero());
+  std::unique_ptr<robot::BulletPlant> own_plant;
+  if (!options.plant) own_plant = std::make_unique<robot::BulletPlant>(model, config.controller, task.waypoints().front(), config.dt_s);
+  robot::Plant& plant = options.plant ? *options.plant : *own_plant;
+  if (options.plant && !options.realtime) throw std::invalid_argument("a plant of its own (a robot over LCM) runs in real time only");
 
   SimResult result;
   TimeSeries& series = result.series;
@@ -221,7 +223,9 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
   EventTracker events(config.supervisor);
 
   HumanObservation observed;
-  robot::JointState measured;
+  robot::PlantReading reading;
+  const robot::JointState& measured = reading.measured;
+  robot::PlantFault last_fault = robot::PlantFault::kNone;
   double too_fast_until_s = -1.0;
   const bool inject_lateness = static_cast<bool>(options.cycle_lateness_s);
   if (inject_lateness && options.realtime)
@@ -238,14 +242,24 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
       std::this_thread::sleep_until(due);
       wall_late_s = std::max(0.0, std::chrono::duration<double>(std::chrono::steady_clock::now() - due).count());
     }
-    measured.q_rad = plant.q_rad();
-    measured.qd_radps = plant.qd_radps();
+    plant.measure(t, reading);
     human.observe(t, observed);
+    bool end = false;
+    if (reading.fault != last_fault) {
+      if (reading.fault != robot::PlantFault::kNone) series.events.push_back({t, EventKind::kError, "robot: " + plant.describe_fault()});
+      if (options.observer && reading.fault != robot::PlantFault::kNone) options.observer->on_event(series.events.back());
+      last_fault = reading.fault;
+    }
+    if (robot::ends_session(reading.fault)) {
+      // Nothing more is commanded: the robot's driver brings it to rest.
+      series.t_end_s = t;
+      series.finished = false;
+      series.end_reason = EndReason::kRobotFault;
+      break;
+    }
 
     // The cycles whose time has come (more than one when late cycles catch up).
     robot::JointState ref = supervisor.reference(t);
-    robot::TrackingCommand cmd = controller.torque(ref, measured.q_rad, measured.qd_radps);
-    bool end = false;
     while (!end) {
       const long due_step = next_cycle * per_cycle;
       if (!next_cycle_timed) {
@@ -285,11 +299,10 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
       series.cycles.push_back(c);
 
       ref = supervisor.reference(t);
-      cmd = controller.torque(ref, measured.q_rad, measured.qd_radps);
       const size_t n_events = series.events.size();
       events.on_cycle(out, observed, series.events);
       if (options.observer) {
-        options.observer->on_cycle({out, measured, ref, cmd.tau_Nm, observed});
+        options.observer->on_cycle({out, measured, ref, reading.tau_Nm, observed});
         for (size_t e = n_events; e < series.events.size(); ++e) options.observer->on_event(series.events[e]);
       }
       EndReason reason = EndReason::kFinished;
@@ -306,13 +319,14 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
       }
     }
     if (end) break;
+    plant.apply(ref, reading);
     ControlSample s;
     s.t_s = t;
     s.q_rad = measured.q_rad;
     s.qd_radps = measured.qd_radps;
-    s.tau_Nm = cmd.tau_Nm;
+    s.tau_Nm = reading.tau_Nm;
     s.q_ref_rad = ref.q_rad;
-    s.tau_clamped = cmd.clamped;
+    s.tau_clamped = reading.tau_clamped;
     const robot::RobotCapsules at = robot::robot_capsules(model, robot::forward_kinematics(model, measured.q_rad));
     const robot::RobotCapsules wanted = robot::robot_capsules(model, robot::forward_kinematics(model, ref.q_rad));
     for (int c = 0; c < robot::kNumCapsules; ++c)
@@ -334,7 +348,6 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
       s.human_heading_rad = kNaN;
     }
     series.control.push_back(s);
-    plant.step(cmd.tau_Nm, config.dt_s);
   }
   result.metrics = compute_metrics(series, config.metrics);
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_begin).count();

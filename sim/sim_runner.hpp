@@ -6,16 +6,20 @@
 // differs.
 //
 // One step k, t = k dt:
+//   0. the plant (robot/plant.hpp: the Bullet Panda in process, or a Panda over LCM) reports the
+//      measured state at t;
 //   1. the human source reports the human at t (capsules, age; the simulated human is exact and
 //      fresh: age 0);
 //   2. if t is a multiple of t_r: supervisor.step(t, measured q and qd, the human); the cycle's
 //      events (a stop or restart engaged, a change of status) are recorded and, with the cycle,
 //      handed to the observer;
-//   3. tau = controller.torque(supervisor.reference(t), q, qd); the plant advances by dt with tau;
+//   3. the plant follows supervisor.reference(t) over the next dt (in process: the tracking
+//      controller's torque, Bullet advances by dt);
 //   4. the sample at t is recorded: state, reference, torque, the robot–human distance at the
 //      measured configuration and whether the human is in the workspace.
 // The session ends at the first cycle in SupervisorState::kFinished (T-TIME), at max_time_s, when
-// the human source has nothing more to deliver (a recording that ended), or when interrupted.
+// the human source has nothing more to deliver (a recording that ended), when interrupted, or at a
+// plant fault that ends the session (robot::ends_session).
 //
 // Clocks. By default the clock is simulated: the session runs as fast as it can and is
 // deterministic (the same model, task, configuration and human give the same series bit for bit;
@@ -27,6 +31,7 @@
 // simulations in separate processes (sim/campaign.hpp).
 
 #include "robot/model.hpp"
+#include "robot/plant.hpp"
 #include "robot/tracking_controller.hpp"
 #include "robot/trajectory.hpp"
 #include "safety/supervisor.hpp"
@@ -66,7 +71,7 @@ class SessionObserver {
     const safety::CycleOutput& out;
     const robot::JointState& measured;
     const robot::JointState& reference;   ///< The reference at the cycle time.
-    const robot::Vector7d& tau_Nm;        ///< The torque applied over the next step.
+    const robot::Vector7d& tau_Nm;        ///< The joint torque of the last control step (commanded in process, measured over LCM).
     const HumanObservation& human;
   };
   virtual ~SessionObserver() = default;
@@ -78,6 +83,11 @@ struct SessionOptions {
   SessionObserver* observer = nullptr;         ///< Optional.
   bool realtime = false;                       ///< Pace the session to the steady clock (see the top).
   const std::atomic<bool>* interrupt = nullptr; ///< When it becomes true the session ends at the next cycle.
+  /// The robot (robot/plant.hpp), started at the task's first way point and outliving the run;
+  /// null: the Bullet Panda in this process (robot/bullet_plant.hpp). A plant of its own runs in
+  /// real time only. A fault that ends the session (robot::ends_session) ends it at that step,
+  /// with EndReason::kRobotFault and an event naming the fault.
+  robot::Plant* plant = nullptr;
   /// Simulated clock only (late cycles of a real-time thread, injected): how late cycle n = 0, 1, …
   /// starts [s], rounded to whole control steps, >= 0. A late cycle runs at its due time plus
   /// that, on the measured state and the human of then, and the supervisor is told how late it

@@ -4,7 +4,7 @@ include(GoogleTest)
 # dynzone_add_test(NAME [THREADS] SOURCES... LIBS ...): one GoogleTest executable registered with ctest.
 # Tests find shipped data through DYNZONE_DATA_DIR and third-party data through
 # DYNZONE_THIRD_PARTY_DIR (compile definitions), never through the working directory.
-# THREADS marks an executable that runs our threads (telemetry ring, overlay sink, LCM subscriber
+# THREADS marks an executable that runs our threads (telemetry ring, overlay sink, LCM subscriber, the robot bridge
 # and recorder, calibration's live feed, the live and record commands): its tests get the ctest
 # label "threads" and the target dynzone_thread_tests builds it; scripts/test --thread runs these
 # under ThreadSanitizer.
@@ -34,3 +34,4 @@ add_subdirectory(app)
 add_subdirectory(sim)
 add_subdirectory(render)
 add_subdirectory(telemetry)
+add_subdirectory(bridge)
