@@ -155,6 +155,13 @@ struct RobotCli {
   }
 };
 
+/// A robot in real time (live, or any robot over LCM): a cycle whose lateness plus computation
+/// exceeds t_r plus the lateness allowance is a missed deadline and stops the robot.
+void enforce_deadlines(safety::SupervisorParams& p) {
+  p.deadline = safety::DeadlineRule::kLatenessAndCompute;
+  p.deadline_s = p.separation.t_reaction_s;
+}
+
 std::string pct(double v) { return std::isnan(v) ? "n/a" : (std::to_string(static_cast<int>(std::lround(v))) + " %"); }
 
 /// The lines a person reads at the end of a session.
@@ -267,7 +274,8 @@ void add_replay_commands(CLI::App& app) {
   replay->add_option("--out", ro->session.out, "output folder")->capture_default_str();
   replay->callback([ro] {
     const robot::Model model = robot::load_model(default_urdf_path(), default_params_path());
-    const SessionCli::Setup s = ro->session.setup(model, ro->seed->count() > 0, ro->realtime);
+    SessionCli::Setup s = ro->session.setup(model, ro->seed->count() > 0, ro->realtime);
+    if (ro->robot.robot == "lcm") enforce_deadlines(s.config.supervisor);   // a real robot: a late cycle stops it
     const std::vector<std::uint8_t> bytes = perception::read_file_bytes(ro->file);
     const perception::SkeletonSession session = perception::load_skeleton_session(bytes, ro->session.channel, perception::SkeletonLimits{});
     const std::string first_problem = session.stats.log.first_problem.empty() ? session.stats.first_problem : session.stats.log.first_problem;
@@ -341,8 +349,7 @@ void add_replay_commands(CLI::App& app) {
     if (!(lo->duration_s >= 0.0)) throw std::runtime_error("--duration must be >= 0");
     const robot::Model model = robot::load_model(default_urdf_path(), default_params_path());
     SessionCli::Setup s = lo->session.setup(model, lo->seed->count() > 0, true);
-    s.config.supervisor.deadline = safety::DeadlineRule::kLatenessAndCompute;
-    s.config.supervisor.deadline_s = s.config.supervisor.separation.t_reaction_s;
+    enforce_deadlines(s.config.supervisor);
     if (lo->duration_s > 0.0) s.config.max_time_s = lo->duration_s;
     sim::ensure_writable_dir(lo->session.out);
     const perception::SkeletonLimits limits;

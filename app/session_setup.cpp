@@ -124,7 +124,9 @@ std::string describe_rules(const safety::SupervisorParams& p, bool realtime) {
                 safety::to_string(p.separation.directed_speed), 100.0 * p.stop_time.torque_margin, p.restart_dwell_s, p.restart_margin_m);
   std::string out = b;
   if (realtime) {
-    std::snprintf(b, sizeof b, "\n  real time: zones sized for cycles up to %.1f ms late; a later cycle stops the robot", 1e3 * p.late_allowance_s);
+    std::snprintf(b, sizeof b, "\n  real time: zones sized for cycles up to %.1f ms late; %s", 1e3 * p.late_allowance_s,
+                  p.deadline == safety::DeadlineRule::kOff ? "later cycles are measured (the simulated robot is not stopped for them)"
+                                                           : "a later cycle stops the robot");
     out += b;
   }
   return out + "\n";
