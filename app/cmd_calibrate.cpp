@@ -38,12 +38,9 @@ struct DetectorFlags {
     std::string families;
     for (const auto& name : cal::tag_family_names()) families += (families.empty() ? "" : ", ") + name;
     cmd.add_option("--family", params.family, "tag family: " + families)->capture_default_str();
-    cmd.add_option("--decimate", params.decimate, "quad_decimate: find quads on an image this many times smaller")
-        ->capture_default_str();
+    cmd.add_option("--decimate", params.decimate, "quad_decimate: find quads on an image this many times smaller")->capture_default_str();
     cmd.add_option("--sigma", params.sigma_px, "quad_sigma: Gaussian blur [px] before quad detection")->capture_default_str();
-    cmd.add_option("--refine-edges", refine_edges, "snap quad edges to gradients (0 or 1)")
-        ->check(CLI::Range(0, 1))
-        ->capture_default_str();
+    cmd.add_option("--refine-edges", refine_edges, "snap quad edges to gradients (0 or 1)")->check(CLI::Range(0, 1))->capture_default_str();
     cmd.add_option("--threads", params.threads, "detector threads")->capture_default_str();
     cmd.add_option("--max-hamming", params.max_hamming, "bit errors corrected (0..3)")->capture_default_str();
   }
@@ -57,8 +54,8 @@ struct DetectorFlags {
 std::string pose_text(const Eigen::Isometry3d& X) {
   const Eigen::Quaterniond q(X.linear());
   char text[160];
-  std::snprintf(text, sizeof text, "xyz %.4f %.4f %.4f m, q(wxyz) %.5f %.5f %.5f %.5f", X.translation().x(),
-                X.translation().y(), X.translation().z(), q.w(), q.x(), q.y(), q.z());
+  std::snprintf(text, sizeof text, "xyz %.4f %.4f %.4f m, q(wxyz) %.5f %.5f %.5f %.5f", X.translation().x(), X.translation().y(),
+                X.translation().z(), q.w(), q.x(), q.y(), q.z());
   return text;
 }
 
@@ -93,16 +90,19 @@ void run_detect(const DetectOptions& o) {
   for (const std::string& path : o.images) {
     const cal::GrayImage image = cal::load_gray_image(path);
     if (with_pose && (image.width_px != intrinsics.width_px || image.height_px != intrinsics.height_px)) {
-      throw std::runtime_error("image '" + path + "' is " + std::to_string(image.width_px) + "x" +
-                               std::to_string(image.height_px) + " but " + o.intrinsics + " is for " +
-                               std::to_string(intrinsics.width_px) + "x" + std::to_string(intrinsics.height_px));
+      throw std::runtime_error("image '" + path + "' is " + std::to_string(image.width_px) + "x" + std::to_string(image.height_px) +
+                               " but " + o.intrinsics + " is for " + std::to_string(intrinsics.width_px) + "x" +
+                               std::to_string(intrinsics.height_px));
     }
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<cal::TagDetection> found = detector.detect(image);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (found.empty()) empty.push_back(path);
-    nlohmann::json entry = {{"image", path}, {"width_px", image.width_px}, {"height_px", image.height_px},
-                            {"detect_ms", ms}, {"detections", nlohmann::json::array()}};
+    nlohmann::json entry = {{"image", path},
+                            {"width_px", image.width_px},
+                            {"height_px", image.height_px},
+                            {"detect_ms", ms},
+                            {"detections", nlohmann::json::array()}};
     if (!o.json) std::printf("%s: %dx%d, %zu detections, %.1f ms\n", path.c_str(), image.width_px, image.height_px, found.size(), ms);
     for (const auto& d : found) {
       nlohmann::json det = {{"family", d.family},
@@ -123,8 +123,8 @@ void run_detect(const DetectOptions& o) {
         det["X_CameraTag"] = pose_json(pose.X_CameraTarget);
         det["reprojection_rms_px"] = pose.reprojection_rms_px;
         if (!o.json) {
-          std::printf("    X_CameraTag %s, reprojection %.3f px (%s)\n", pose_text(pose.X_CameraTarget).c_str(),
-                      pose.reprojection_rms_px, cal::to_string(method).c_str());
+          std::printf("    X_CameraTag %s, reprojection %.3f px (%s)\n", pose_text(pose.X_CameraTarget).c_str(), pose.reprojection_rms_px,
+                      cal::to_string(method).c_str());
         }
       }
       entry["detections"].push_back(det);
@@ -179,8 +179,8 @@ void run_intrinsics(const IntrinsicsOptions& o) {
 struct WizardOptions {
   cal::WizardConfig config;
   DetectorFlags detector;
-  std::string intrinsics, intrinsics_images, intrinsics_board, intrinsics_out, method, board, target_pose, images, poses,
-      handeye_method, out;
+  std::string intrinsics, intrinsics_images, intrinsics_board, intrinsics_out, method, board, target_pose, images, poses, handeye_method,
+      out;
   double target_sigma_deg = 0.5;
   double workspace_distance_m = 0.0;
   double max_time_offset_ms = 20.0;
@@ -202,11 +202,11 @@ struct WizardOptions {
     cmd.add_option("--target-sigma-deg", target_sigma_deg, "target: 1-sigma error of that orientation [deg]")->capture_default_str();
     cmd.add_option("--images", images, "folder of the extrinsics views");
     cmd.add_option("--poses", poses, "handeye: robot pose file, one X_BaseFlange per image (see docs/calibration.md)");
-    cmd.add_option("--robot-log", robot_log, "handeye: LCM log of a calibration session (robot state + images), instead of --images/--poses");
+    cmd.add_option("--robot-log", robot_log,
+                   "handeye: LCM log of a calibration session (robot state + images), instead of --images/--poses");
     cmd.add_option("--status-channel", config.robot_log_params.status_channel, "handeye: channel of drake.lcmt_panda_status")
         ->capture_default_str();
-    cmd.add_option("--image-channel", config.robot_log_params.image_channel, "handeye: channel of bot_core.image_t")
-        ->capture_default_str();
+    cmd.add_option("--image-channel", config.robot_log_params.image_channel, "handeye: channel of bot_core.image_t")->capture_default_str();
     cmd.add_option("--max-time-offset-ms", max_time_offset_ms, "handeye log: a robot state this close to each image [ms]")
         ->capture_default_str();
     cmd.add_option("--rest-speed-radps", config.robot_log_params.max_joint_speed_radps,
@@ -220,8 +220,7 @@ struct WizardOptions {
       cmd.add_flag("--auto-capture", config.auto_capture,
                    "live: take a view whenever the robot has been at rest for --rest-time-s with the board seen");
       cmd.add_option("--rest-time-s", config.capture_rest_s, "live: at rest this long before a view [s]")->capture_default_str();
-      cmd.add_option("--live-timeout-s", config.live_timeout_s, "live: stop when the bus is silent this long [s]")
-          ->capture_default_str();
+      cmd.add_option("--live-timeout-s", config.live_timeout_s, "live: stop when the bus is silent this long [s]")->capture_default_str();
     }
     cmd.add_option("--handeye-method", handeye_method, "handeye: refine only from tsai|park|horaud|andreff|daniilidis (default: all)");
     cmd.add_option("--min-views", config.hand_eye.min_views, "handeye: views with the board needed")->capture_default_str();

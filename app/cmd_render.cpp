@@ -63,8 +63,8 @@ void run_demo(const DemoOptions& opt) {
   const int snapshot_every = opt.snapshots > 0 ? std::max(1, frames / opt.snapshots) : frames + 1;
   render::ImageBgr8 frame;
   double render_s = 0;
-  std::printf("dynzone render demo: scenario '%s', %d frames of %dx%d at %.0f fps, renderer %s\n",
-              scenario.name.c_str(), frames, opt.width_px, opt.height_px, opt.fps, renderer.gl_renderer().c_str());
+  std::printf("dynzone render demo: scenario '%s', %d frames of %dx%d at %.0f fps, renderer %s\n", scenario.name.c_str(), frames,
+              opt.width_px, opt.height_px, opt.fps, renderer.gl_renderer().c_str());
   for (int k = 0; k < frames; ++k) {
     const render::RenderScene& scene = demo.advance(k == 0 ? 0.0 : 1.0 / opt.fps);
     const auto start = std::chrono::steady_clock::now();
@@ -75,8 +75,8 @@ void run_demo(const DemoOptions& opt) {
       char name[64];
       std::snprintf(name, sizeof name, "/frame_%05.2fs.png", scene.time_s);
       render::write_png(opt.out_dir + name, frame);
-      std::printf("  %s  t = %.2f s, %s, d_min = %.3f m\n", (opt.out_dir + name).c_str(), scene.time_s,
-                  render::to_string(scene.state), scene.min_distance_m);
+      std::printf("  %s  t = %.2f s, %s, d_min = %.3f m\n", (opt.out_dir + name).c_str(), scene.time_s, render::to_string(scene.state),
+                  scene.min_distance_m);
     }
   }
   if (video) {
@@ -92,8 +92,8 @@ void run_demo(const DemoOptions& opt) {
   renderer.render_depth_label(demo.scene(), camera, depth_mm, label);
   render::write_png(opt.out_dir + "/depth_mm.png", depth_mm);
   render::write_png(opt.out_dir + "/labels.png", label);
-  std::printf("  %s (16-bit, mm)  %s (0 none, 1 floor, 10+ robot, 100+ human)\n",
-              (opt.out_dir + "/depth_mm.png").c_str(), (opt.out_dir + "/labels.png").c_str());
+  std::printf("  %s (16-bit, mm)  %s (0 none, 1 floor, 10+ robot, 100+ human)\n", (opt.out_dir + "/depth_mm.png").c_str(),
+              (opt.out_dir + "/labels.png").c_str());
   render::CameraModel distorted = camera;
   distorted.k1 = -0.266;
   distorted.k2 = -0.0386;
@@ -111,9 +111,10 @@ void add_render_commands(CLI::App& app) {
   CLI::App* render = app.add_subcommand("render", "Offscreen overlays of robot, human and safety zones (OSMesa)");
   render->require_subcommand(1);
   auto opt = std::make_shared<DemoOptions>();
-  CLI::App* demo = render->add_subcommand(
-      "demo", "Render PNG snapshots, a depth and label image and a short MP4 of a pretend session (Table 1 task, "
-              "a walking human, zones r_v + 0.3 m)");
+  CLI::App* demo =
+      render->add_subcommand("demo",
+                             "Render PNG snapshots, a depth and label image and a short MP4 of a pretend session (Table 1 task, "
+                             "a walking human, zones r_v + 0.3 m)");
   demo->add_option("--out", opt->out_dir, "output directory (created if missing)")->required();
   demo->add_option("--scenario", opt->scenario, "way-point task the robot follows")->capture_default_str();
   demo->add_option("--seconds", opt->duration_s, "length of the video [s]")->capture_default_str();

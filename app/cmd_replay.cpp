@@ -49,13 +49,16 @@ struct SessionCli {
 
   void add_to(CLI::App& cmd, CLI::Option*& seed_option) {
     add_video_options(cmd, video);
-    cmd.add_option("--approach", approach, "1 (optimised stop time), 2 (tentative stop times) or 3 (static ISO zones)")->capture_default_str();
+    cmd.add_option("--approach", approach, "1 (optimised stop time), 2 (tentative stop times) or 3 (static ISO zones)")
+        ->capture_default_str();
     cmd.add_option("--solver", solver, "Approach 1's stop-time solver: exact or ipopt")->capture_default_str();
-    CLI::Option* sc = cmd.add_option("--scenario", scenario, "way-point task file (default: the paper's Table 1, data/scenarios/table1.yaml)");
+    CLI::Option* sc =
+        cmd.add_option("--scenario", scenario, "way-point task file (default: the paper's Table 1, data/scenarios/table1.yaml)");
     seed_option = cmd.add_option("--seed", seed, "a random task of this seed instead of the scenario");
     seed_option->excludes(sc);
     cmd.add_option("--waypoints", waypoints, "way points of a random task")->capture_default_str();
-    cmd.add_option("--calibration", calibration, "camera calibration file: places skeletons given in the camera frame and adds its expected error to xi");
+    cmd.add_option("--calibration", calibration,
+                   "camera calibration file: places skeletons given in the camera frame and adds its expected error to xi");
     cmd.add_option("--xi", xi_m, "uncertainty term xi of the zones [m], before the calibration's error")->capture_default_str();
     rules.add_to(cmd);
     freshness.add_to(cmd);
@@ -92,7 +95,8 @@ struct SessionCli {
     s.tracker.v_human_mps = s.config.supervisor.separation.v_human_mps;
     s.tracker.r_ws_m = s.config.metrics.r_ws_m;
     s.tracker.forget_after_s = freshness.forget_after_s;
-    s.task = choose_task(model, random_task ? "" : (scenario.empty() ? data_dir() + "/scenarios/table1.yaml" : scenario), static_cast<std::uint64_t>(seed), waypoints);
+    s.task = choose_task(model, random_task ? "" : (scenario.empty() ? data_dir() + "/scenarios/table1.yaml" : scenario),
+                         static_cast<std::uint64_t>(seed), waypoints);
     s.info.approach = static_cast<int>(s.config.supervisor.approach);
     s.info.solver = safety::to_string(s.config.supervisor.solver);
     s.info.stop_end = robot::to_string(s.config.supervisor.stop_time.stop_end);
@@ -110,19 +114,22 @@ struct RobotCli {
   bridge::LcmPandaParams params;
 
   void add_to(CLI::App& cmd) {
-    cmd.add_option("--robot", robot, "sim (the Bullet Panda in this process) or lcm (a Panda behind drake-franka-driver, or `dynzone robot driver --sim`)")
+    cmd.add_option("--robot", robot,
+                   "sim (the Bullet Panda in this process) or lcm (a Panda behind drake-franka-driver, or `dynzone robot driver --sim`)")
         ->capture_default_str();
     cmd.add_option("--robot-mode", mode, "--robot lcm: velocity or position commands (the driver's --control_mode)")->capture_default_str();
     cmd.add_option("--max-status-age", params.max_status_age_s, "--robot lcm: a robot status older than this stops the robot [s]")
         ->capture_default_str();
-    cmd.add_option("--robot-lost-after", params.lost_after_s, "--robot lcm: no status for this long ends the session [s]")->capture_default_str();
+    cmd.add_option("--robot-lost-after", params.lost_after_s, "--robot lcm: no status for this long ends the session [s]")
+        ->capture_default_str();
     cmd.add_option("--status-channel", params.status_channel, "--robot lcm: status channel")->capture_default_str();
     cmd.add_option("--command-channel", params.command_channel, "--robot lcm: command channel")->capture_default_str();
   }
 
   /// The plant of a `--robot lcm` session on `url`, its first status seen at the task's start;
   /// null for `--robot sim`. Throws std::runtime_error naming what is wrong.
-  std::unique_ptr<bridge::LcmPanda> open(const robot::Model& model, const std::string& url, const robot::Vector7d& q_start, bool realtime) const {
+  std::unique_ptr<bridge::LcmPanda> open(const robot::Model& model, const std::string& url, const robot::Vector7d& q_start,
+                                         bool realtime) const {
     if (robot == "sim") return nullptr;
     if (robot != "lcm") throw std::runtime_error("--robot '" + robot + "' is not a robot: sim or lcm");
     if (!realtime) throw std::runtime_error("--robot lcm drives a robot in real time: add --realtime");
@@ -137,7 +144,8 @@ struct RobotCli {
     constexpr double kWaitForRobot_s = 5.0, kStartTolerance_rad = 0.01;
     plant->wait_until_ready(q_start, kWaitForRobot_s, kStartTolerance_rad);
     std::printf("  robot: a Panda over LCM on '%s': status on %s (older than %.3f s stops, %.3f s ends the session), %s commands on %s\n",
-                url.c_str(), p.status_channel.c_str(), p.max_status_age_s, p.lost_after_s, bridge::to_string(p.mode), p.command_channel.c_str());
+                url.c_str(), p.status_channel.c_str(), p.max_status_age_s, p.lost_after_s, bridge::to_string(p.mode),
+                p.command_channel.c_str());
     return plant;
   }
 
@@ -145,13 +153,16 @@ struct RobotCli {
   static void finish(const bridge::LcmPanda* plant, const sim::SimResult& result) {
     if (!plant) return;
     const bridge::LcmPandaStats st = plant->stats();
-    std::printf("robot: %lld statuses (%lld rejected%s%s), %lld commands sent (%lld failed); status -> command p50 %.3f ms, p99 %.3f ms, "
-                "p99.9 %.3f ms, max %.3f ms\n",
-                static_cast<long long>(st.statuses), static_cast<long long>(st.statuses_rejected), st.first_problem.empty() ? "" : "; first: ",
-                st.first_problem.c_str(), static_cast<long long>(st.commands_sent), static_cast<long long>(st.publish_errors),
-                1e3 * st.latency_p50_s, 1e3 * st.latency_p99_s, 1e3 * st.latency_p999_s, 1e3 * st.latency_max_s);
+    std::printf(
+        "robot: %lld statuses (%lld rejected%s%s), %lld commands sent (%lld failed); status -> command p50 %.3f ms, p99 %.3f ms, "
+        "p99.9 %.3f ms, max %.3f ms\n",
+        static_cast<long long>(st.statuses), static_cast<long long>(st.statuses_rejected),
+        st.first_problem.empty() ? "" : "; first: ", st.first_problem.c_str(), static_cast<long long>(st.commands_sent),
+        static_cast<long long>(st.publish_errors), 1e3 * st.latency_p50_s, 1e3 * st.latency_p99_s, 1e3 * st.latency_p999_s,
+        1e3 * st.latency_max_s);
     if (result.series.end_reason == sim::EndReason::kRobotFault)
-      throw std::runtime_error("the robot ended the session at t = " + std::to_string(result.series.t_end_s) + " s: " + plant->describe_fault());
+      throw std::runtime_error("the robot ended the session at t = " + std::to_string(result.series.t_end_s) +
+                               " s: " + plant->describe_fault());
   }
 };
 
@@ -176,8 +187,8 @@ void print_summary(const sim::SimResult& r, const robot::WaypointTrajectory& tas
     std::printf("The session ended after %.2f s (%s) before the task was finished.\n", s.t_end_s, sim::to_string(s.end_reason));
   std::string why;
   if (m.stops_for_input > 0 || m.stops_for_deadline > 0)
-    why = " (" + std::to_string(m.stops_for_person) + " for the person, " + std::to_string(m.stops_for_input) + " for missing or bad input, " +
-          std::to_string(m.stops_for_deadline) + " for late cycles)";
+    why = " (" + std::to_string(m.stops_for_person) + " for the person, " + std::to_string(m.stops_for_input) +
+          " for missing or bad input, " + std::to_string(m.stops_for_deadline) + " for late cycles)";
   else
     why = " for the person";
   std::printf("It stopped %d time%s%s (%.1f per minute) and stood idle %.1f %% of the time; while the person was in its\n", m.r_stops,
@@ -267,25 +278,28 @@ void add_replay_commands(CLI::App& app) {
   ro->session.add_to(*replay, ro->seed);
   replay->add_flag("--once", ro->once, "end with the recording instead of looping it until the task is finished");
   replay->add_flag("--realtime", ro->realtime, "run at the recorded pace (default: as fast as possible, deterministic)");
-  replay->add_option("--telemetry", ro->telemetry,
-                     "publish telemetry on this LCM URL, or 'off' (default: off; with --realtime " + std::string(telemetry::kDefaultLcmUrl) + ")");
+  replay->add_option(
+      "--telemetry", ro->telemetry,
+      "publish telemetry on this LCM URL, or 'off' (default: off; with --realtime " + std::string(telemetry::kDefaultLcmUrl) + ")");
   ro->robot.add_to(*replay);
   replay->add_option("--lcm-url", ro->lcm_url, "--robot lcm: the robot's LCM bus (default: LCM's default, $LCM_DEFAULT_URL)");
   replay->add_option("--out", ro->session.out, "output folder")->capture_default_str();
   replay->callback([ro] {
     const robot::Model model = robot::load_model(default_urdf_path(), default_params_path());
     SessionCli::Setup s = ro->session.setup(model, ro->seed->count() > 0, ro->realtime);
-    if (ro->robot.robot == "lcm") enforce_deadlines(s.config.supervisor);   // a real robot: a late cycle stops it
+    if (ro->robot.robot == "lcm") enforce_deadlines(s.config.supervisor);  // a real robot: a late cycle stops it
     const std::vector<std::uint8_t> bytes = perception::read_file_bytes(ro->file);
     const perception::SkeletonSession session = perception::load_skeleton_session(bytes, ro->session.channel, perception::SkeletonLimits{});
-    const std::string first_problem = session.stats.log.first_problem.empty() ? session.stats.first_problem : session.stats.log.first_problem;
+    const std::string first_problem =
+        session.stats.log.first_problem.empty() ? session.stats.first_problem : session.stats.log.first_problem;
     if (session.skeletons.empty())
       throw std::runtime_error("'" + ro->file + "' holds no valid skeleton list on channel " + ro->session.channel +
                                (first_problem.empty() ? "" : " (" + first_problem + ")"));
     if (!session.stats.clean())
-      std::fprintf(stderr, "dynzone: warning: '%s': %lld corrupt regions skipped%s, %lld skeleton messages skipped; first: %s\n", ro->file.c_str(),
-                   static_cast<long long>(session.stats.log.resyncs), session.stats.log.truncated_tail ? " and a truncated end" : "",
-                   static_cast<long long>(session.stats.skipped()), first_problem.c_str());
+      std::fprintf(stderr, "dynzone: warning: '%s': %lld corrupt regions skipped%s, %lld skeleton messages skipped; first: %s\n",
+                   ro->file.c_str(), static_cast<long long>(session.stats.log.resyncs),
+                   session.stats.log.truncated_tail ? " and a truncated end" : "", static_cast<long long>(session.stats.skipped()),
+                   first_problem.c_str());
     sim::RecordedHumanParams hp;
     hp.loop = !ro->once;
     hp.X_BaseCamera = s.X_BaseCamera;
@@ -294,8 +308,8 @@ void add_replay_commands(CLI::App& app) {
     sim::ensure_writable_dir(ro->session.out);
     const robot::WaypointTrajectory task(s.task.waypoints, s.task.t_wp_s);
 
-    std::printf("dynzone replay: %s, %d skeleton lists over %.2f s (up to %d %s)%s\n", ro->file.c_str(), human.num_lists(), human.duration_s(),
-                human.max_people(), human.max_people() == 1 ? "person" : "people", ro->once ? "" : ", looped");
+    std::printf("dynzone replay: %s, %d skeleton lists over %.2f s (up to %d %s)%s\n", ro->file.c_str(), human.num_lists(),
+                human.duration_s(), human.max_people(), human.max_people() == 1 ? "person" : "people", ro->once ? "" : ", looped");
     std::printf("  approach %d (%s), %s, nominal %.1f s, xi %.3f m%s\n", s.info.approach, s.info.solver.c_str(), s.task.describe().c_str(),
                 task.duration_s(), s.config.supervisor.separation.xi_m, ro->realtime ? ", at the recorded pace" : "");
     std::fputs(describe_rules(s.config.supervisor, ro->realtime).c_str(), stdout);
@@ -307,7 +321,8 @@ void add_replay_commands(CLI::App& app) {
     SessionTelemetry observer(s.config.supervisor.approach, publisher.get(), ro->realtime);
     std::unique_ptr<SessionVideo> live_video;
     if (ro->realtime && ro->session.video.any()) {
-      live_video = std::make_unique<SessionVideo>(model, ro->session.video, ro->session.out, true, std::to_string(s.info.approach) + " (" + s.info.solver + ")");
+      live_video = std::make_unique<SessionVideo>(model, ro->session.video, ro->session.out, true,
+                                                  std::to_string(s.info.approach) + " (" + s.info.solver + ")");
       observer.on_cycle_hook = [v = live_video.get()](const sim::SessionObserver::Cycle& c) { v->offer(c); };
     }
     sim::SessionOptions options;
@@ -336,7 +351,8 @@ void add_replay_commands(CLI::App& app) {
   };
   auto lo = std::make_shared<LiveOptions>();
   lo->session.out = "live_out";
-  CLI::App* live = app.add_subcommand("live", "Live session: skeletons from a tracker over LCM, the Bullet Panda or a Panda over LCM, in real time");
+  CLI::App* live =
+      app.add_subcommand("live", "Live session: skeletons from a tracker over LCM, the Bullet Panda or a Panda over LCM, in real time");
   lo->robot.add_to(*live);
   live->add_option("--human", lo->human, "human source: lcm (hrc.human_skeleton_list_t from any tracker bridge)")->capture_default_str();
   lo->session.add_to(*live, lo->seed);
@@ -357,8 +373,8 @@ void add_replay_commands(CLI::App& app) {
     sim::LiveHuman human(subscriber, perception::HumanBodyParams{}, s.X_BaseCamera, limits.max_bodies, s.tracker);
     const robot::WaypointTrajectory task(s.task.waypoints, s.task.t_wp_s);
     std::printf("dynzone live: %s, skeletons on %s channel %s; approach %d (%s), %s, xi %.3f m; Ctrl-C ends\n",
-                lo->robot.robot == "lcm" ? "a Panda over LCM" : "Bullet Panda", lo->lcm_url.c_str(), lo->session.channel.c_str(), s.info.approach, s.info.solver.c_str(), s.task.describe().c_str(),
-                s.config.supervisor.separation.xi_m);
+                lo->robot.robot == "lcm" ? "a Panda over LCM" : "Bullet Panda", lo->lcm_url.c_str(), lo->session.channel.c_str(),
+                s.info.approach, s.info.solver.c_str(), s.task.describe().c_str(), s.config.supervisor.separation.xi_m);
     std::fputs(describe_rules(s.config.supervisor, true).c_str(), stdout);
     const std::unique_ptr<bridge::LcmPanda> plant = lo->robot.open(model, lo->lcm_url, task.waypoints().front(), true);
     std::fflush(stdout);
@@ -367,7 +383,8 @@ void add_replay_commands(CLI::App& app) {
     SessionTelemetry observer(s.config.supervisor.approach, publisher.get(), true);
     std::unique_ptr<SessionVideo> live_video;
     if (lo->session.video.any()) {
-      live_video = std::make_unique<SessionVideo>(model, lo->session.video, lo->session.out, true, std::to_string(s.info.approach) + " (" + s.info.solver + ")");
+      live_video = std::make_unique<SessionVideo>(model, lo->session.video, lo->session.out, true,
+                                                  std::to_string(s.info.approach) + " (" + s.info.solver + ")");
       observer.on_cycle_hook = [v = live_video.get()](const sim::SessionObserver::Cycle& c) { v->offer(c); };
     }
     observer.inputs_rejected = [&subscriber, &human] {
@@ -386,7 +403,8 @@ void add_replay_commands(CLI::App& app) {
                 static_cast<long long>(st.received), static_cast<long long>(human.lists_used()), static_cast<long long>(st.decode_errors),
                 static_cast<long long>(st.rejected.rejected()), static_cast<long long>(human.frame_rejects()),
                 st.first_problem.empty() ? "" : "; first: ", st.first_problem.c_str());
-    if (st.receive_drops > 0) std::printf("the kernel dropped %lld datagrams on the bus's port\n", static_cast<long long>(st.receive_drops));
+    if (st.receive_drops > 0)
+      std::printf("the kernel dropped %lld datagrams on the bus's port\n", static_cast<long long>(st.receive_drops));
     std::printf("cycles: %lld, %lld missed their deadline, worst lateness %.4f s\n", static_cast<long long>(observer.metrics().cycles),
                 static_cast<long long>(observer.metrics().deadline_misses), observer.metrics().cycle_lateness_max_s);
     print_telemetry(publisher.get(), url);
@@ -414,8 +432,8 @@ void add_replay_commands(CLI::App& app) {
     const std::atomic<bool>& interrupt = catch_interrupts();
     // A raw pointer: the options own this callback, so capturing the shared_ptr would be a cycle.
     rec->params.on_subscribed = [r = rec.get()] {
-      std::printf("dynzone record: %s channels /%s/ -> %s; recording, Ctrl-C ends\n", r->params.lcm_url.c_str(),
-                  r->params.channels.c_str(), r->out.c_str());
+      std::printf("dynzone record: %s channels /%s/ -> %s; recording, Ctrl-C ends\n", r->params.lcm_url.c_str(), r->params.channels.c_str(),
+                  r->out.c_str());
       std::fflush(stdout);
     };
     const perception::RecorderStats st = perception::record_bus(rec->params, rec->out, interrupt);
@@ -424,7 +442,8 @@ void add_replay_commands(CLI::App& app) {
     for (const auto& [channel, n] : st.per_channel) std::printf("  %-24s %lld\n", channel.c_str(), static_cast<long long>(n));
     if (st.bad_datagrams > 0)
       std::printf("%lld malformed datagrams not recorded; first: %s\n", static_cast<long long>(st.bad_datagrams), st.first_problem.c_str());
-    if (st.receive_drops > 0) std::printf("the kernel dropped %lld datagrams on the bus's port\n", static_cast<long long>(st.receive_drops));
+    if (st.receive_drops > 0)
+      std::printf("the kernel dropped %lld datagrams on the bus's port\n", static_cast<long long>(st.receive_drops));
   });
 }
 

@@ -44,8 +44,8 @@ Vector7d parse_joint_vector(const std::string& text, const std::string& option) 
     }
   }
   if (values.size() != robot::kNumJoints)
-    throw std::runtime_error(option + " needs " + std::to_string(robot::kNumJoints) + " numbers, got " +
-                             std::to_string(values.size()) + " ('" + text + "')");
+    throw std::runtime_error(option + " needs " + std::to_string(robot::kNumJoints) + " numbers, got " + std::to_string(values.size()) +
+                             " ('" + text + "')");
   Vector7d v;
   for (int i = 0; i < robot::kNumJoints; ++i) v[i] = values[i];
   if (!v.allFinite()) throw std::runtime_error(option + " has a non-finite entry ('" + text + "')");
@@ -64,20 +64,15 @@ struct ModelOptions {
 };
 
 void print_info(const robot::Model& m, const ModelOptions& files) {
-  std::printf("model        %s\nurdf         %s\nparameters   %s\n", m.name.c_str(), files.urdf.c_str(),
-              files.params.c_str());
-  std::printf("gravity      (%.5f, %.5f, %.5f) m/s^2\n", m.gravity_Base_mps2.x(), m.gravity_Base_mps2.y(),
-              m.gravity_Base_mps2.z());
+  std::printf("model        %s\nurdf         %s\nparameters   %s\n", m.name.c_str(), files.urdf.c_str(), files.params.c_str());
+  std::printf("gravity      (%.5f, %.5f, %.5f) m/s^2\n", m.gravity_Base_mps2.x(), m.gravity_Base_mps2.y(), m.gravity_Base_mps2.z());
   std::printf("total mass   %.4f kg (links 1-7)\n\n", m.total_mass_kg());
-  std::printf("%-13s %9s %9s %8s %8s %9s %7s %8s\n", "joint", "q_min", "q_max", "qd_max", "qdd_max", "qddd_max",
-              "tau_max", "mass");
-  std::printf("%-13s %9s %9s %8s %8s %9s %7s %8s\n", "", "[rad]", "[rad]", "[rad/s]", "[rad/s2]", "[rad/s3]", "[Nm]",
-              "[kg]");
+  std::printf("%-13s %9s %9s %8s %8s %9s %7s %8s\n", "joint", "q_min", "q_max", "qd_max", "qdd_max", "qddd_max", "tau_max", "mass");
+  std::printf("%-13s %9s %9s %8s %8s %9s %7s %8s\n", "", "[rad]", "[rad]", "[rad/s]", "[rad/s2]", "[rad/s3]", "[Nm]", "[kg]");
   const robot::JointLimits& L = m.limits;
   for (int i = 0; i < robot::kNumJoints; ++i)
-    std::printf("%-13s %9.4f %9.4f %8.4f %8.2f %9.0f %7.1f %8.4f\n", m.joints[i].name.c_str(), L.q_min_rad[i],
-                L.q_max_rad[i], L.qd_max_radps[i], L.qdd_max_radps2[i], L.qddd_max_radps3[i], L.tau_max_Nm[i],
-                m.links[i].mass_kg);
+    std::printf("%-13s %9.4f %9.4f %8.4f %8.2f %9.0f %7.1f %8.4f\n", m.joints[i].name.c_str(), L.q_min_rad[i], L.q_max_rad[i],
+                L.qd_max_radps[i], L.qdd_max_radps2[i], L.qddd_max_radps3[i], L.tau_max_Nm[i], m.links[i].mass_kg);
   std::printf("\n%-15s %-12s %-26s %-26s %8s\n", "capsule", "link", "a [m, link frame]", "b [m, link frame]", "r_v [m]");
   for (const auto& c : m.capsules) {
     const std::string link = c.link == 0 ? "panda_link0" : m.links[c.link - 1].name;
@@ -101,32 +96,38 @@ struct DriverOptions {
 
 void run_driver(const DriverOptions& o) {
   if (!o.sim)
-    throw std::runtime_error("robot driver needs --sim: a real Panda is driven by drake-franka-driver's franka_driver_v4 "
-                             "(docs/sessions.md), which speaks the same protocol");
+    throw std::runtime_error(
+        "robot driver needs --sim: a real Panda is driven by drake-franka-driver's franka_driver_v4 "
+        "(docs/sessions.md), which speaks the same protocol");
   const robot::Model model = robot::load_model(o.files.urdf, o.files.params);
   bridge::DriverSimParams p = o.params;
   p.mode = bridge::parse_control_mode(o.mode, "--control-mode");
   if (!(p.expire_s > 0.0 && p.expire_s <= 10.0)) throw std::runtime_error("--expire-sec " + num(p.expire_s) + " must be in (0, 10] s");
   if (o.seed < -1) throw std::runtime_error("--seed " + std::to_string(o.seed) + " must be >= 0");
   const std::string scenario = o.seed >= 0 ? "" : o.scenario.empty() ? data_dir() + "/scenarios/table1.yaml" : o.scenario;
-  const TaskChoice task = o.q0.empty() ? choose_task(model, scenario, static_cast<std::uint64_t>(std::max<std::int64_t>(o.seed, 0)), o.waypoints) : TaskChoice{};
+  const TaskChoice task = o.q0.empty()
+                              ? choose_task(model, scenario, static_cast<std::uint64_t>(std::max<std::int64_t>(o.seed, 0)), o.waypoints)
+                              : TaskChoice{};
   p.q0_rad = o.q0.empty() ? task.waypoints.front() : parse_joint_vector(o.q0, "--q0");
   for (int i = 0; i < robot::kNumJoints; ++i)
     if (!(p.q0_rad[i] >= model.limits.q_min_rad[i] && p.q0_rad[i] <= model.limits.q_max_rad[i]))
-      throw std::runtime_error("--q0[" + std::to_string(i + 1) + "] = " + num(p.q0_rad[i]) + " rad is outside joint " + std::to_string(i + 1) +
-                               "'s range [" + num(model.limits.q_min_rad[i]) + ", " + num(model.limits.q_max_rad[i]) + "]");
+      throw std::runtime_error("--q0[" + std::to_string(i + 1) + "] = " + num(p.q0_rad[i]) + " rad is outside joint " +
+                               std::to_string(i + 1) + "'s range [" + num(model.limits.q_min_rad[i]) + ", " +
+                               num(model.limits.q_max_rad[i]) + "]");
   const std::atomic<bool>& interrupt = catch_interrupts();
   const bridge::DriverSimStats st = bridge::run_driver_sim(model, p, interrupt, [&] {
-    std::printf("dynzone robot driver: simulated Panda on '%s': status on %s at %.0f Hz, commands on %s in %s mode, expire %.3f s, "
-                "low-pass %.0f Hz; start %s; running, Ctrl-C ends\n",
-                p.lcm_url.c_str(), p.status_channel.c_str(), 1.0 / p.tick_s, p.command_channel.c_str(), bridge::to_string(p.mode), p.expire_s,
-                p.low_pass_hz, o.q0.empty() ? ("the first way point of " + task.describe()).c_str() : "--q0");
+    std::printf(
+        "dynzone robot driver: simulated Panda on '%s': status on %s at %.0f Hz, commands on %s in %s mode, expire %.3f s, "
+        "low-pass %.0f Hz; start %s; running, Ctrl-C ends\n",
+        p.lcm_url.c_str(), p.status_channel.c_str(), 1.0 / p.tick_s, p.command_channel.c_str(), bridge::to_string(p.mode), p.expire_s,
+        p.low_pass_hz, o.q0.empty() ? ("the first way point of " + task.describe()).c_str() : "--q0");
     std::fflush(stdout);
   });
-  std::printf("driver: %lld ticks (%lld skipped), %lld commands received (%lld did not decode), %lld ticks without a fresh command, "
-              "joint travel %.4f rad\n",
-              static_cast<long long>(st.ticks), static_cast<long long>(st.skipped_ticks), static_cast<long long>(st.commands),
-              static_cast<long long>(st.undecodable), static_cast<long long>(st.expired_ticks), st.travel_rad);
+  std::printf(
+      "driver: %lld ticks (%lld skipped), %lld commands received (%lld did not decode), %lld ticks without a fresh command, "
+      "joint travel %.4f rad\n",
+      static_cast<long long>(st.ticks), static_cast<long long>(st.skipped_ticks), static_cast<long long>(st.commands),
+      static_cast<long long>(st.undecodable), static_cast<long long>(st.expired_ticks), st.travel_rad);
   if (!st.error.empty()) throw std::runtime_error("the simulated robot went into its error state (robot_mode reflex): " + st.error);
 }
 
@@ -191,13 +192,14 @@ void add_robot_commands(CLI::App& app) {
     }
     std::printf("%-6s %12s %12s %12s %12s %9s\n", "joint", "rigid [Nm]", "gravity", "friction", "total [Nm]", "limit");
     for (int i = 0; i < robot::kNumJoints; ++i)
-      std::printf("%-6d %12.5f %12.5f %12.5f %12.5f %9.1f%s\n", i + 1, rigid[i], gravity[i], friction[i], total[i],
-                  m.limits.tau_max_Nm[i], std::abs(total[i]) > m.limits.tau_max_Nm[i] ? "  over limit" : "");
+      std::printf("%-6d %12.5f %12.5f %12.5f %12.5f %9.1f%s\n", i + 1, rigid[i], gravity[i], friction[i], total[i], m.limits.tau_max_Nm[i],
+                  std::abs(total[i]) > m.limits.tau_max_Nm[i] ? "  over limit" : "");
     std::printf("rigid = M(q) qdd + C(q, qd) qd + g(q) (gravity shown on its own too); total = rigid + friction\n");
   });
 
   auto d = std::make_shared<DriverOptions>();
-  CLI::App* driver = robot_cmd->add_subcommand("driver", "The robot behind drake-franka-driver's LCM protocol: --sim runs the Bullet Panda");
+  CLI::App* driver =
+      robot_cmd->add_subcommand("driver", "The robot behind drake-franka-driver's LCM protocol: --sim runs the Bullet Panda");
   d->files.add_to(*driver);
   driver->add_flag("--sim", d->sim, "simulate the Panda (Bullet) instead of driving one");
   driver->add_option("--lcm-url", d->params.lcm_url, "LCM bus (default: LCM's default, $LCM_DEFAULT_URL)");
@@ -205,8 +207,10 @@ void add_robot_commands(CLI::App& app) {
   driver->add_option("--control-mode", d->mode, "velocity or position (commands of another mode are an error)")->capture_default_str();
   driver->add_option("--status-channel", d->params.status_channel, "status channel")->capture_default_str();
   driver->add_option("--command-channel", d->params.command_channel, "command channel")->capture_default_str();
-  CLI::Option* scenario = driver->add_option("--scenario", d->scenario, "start at this task's first way point (default: data/scenarios/table1.yaml)");
-  CLI::Option* seed = driver->add_option("--seed", d->seed, "start at the first way point of the random task of this seed (as replay --seed)");
+  CLI::Option* scenario =
+      driver->add_option("--scenario", d->scenario, "start at this task's first way point (default: data/scenarios/table1.yaml)");
+  CLI::Option* seed =
+      driver->add_option("--seed", d->seed, "start at the first way point of the random task of this seed (as replay --seed)");
   driver->add_option("--waypoints", d->waypoints, "way points of that random task")->capture_default_str();
   driver->add_option("--q0", d->q0, "start here instead: 7 joint positions [rad]")->excludes(scenario)->excludes(seed);
   seed->excludes(scenario);

@@ -42,9 +42,7 @@ perception::Placement parse_placement(const std::string& text) {
   return {v[0], v[1], v[2]};
 }
 
-Eigen::Vector2d mid_hip_xy(const perception::Skeleton& s) {
-  return 0.5 * (s.at(Coco18::kRightHip) + s.at(Coco18::kLeftHip)).head<2>();
-}
+Eigen::Vector2d mid_hip_xy(const perception::Skeleton& s) { return 0.5 * (s.at(Coco18::kRightHip) + s.at(Coco18::kLeftHip)).head<2>(); }
 
 // What a person needs to judge a placement: where the walk goes and how close it comes.
 void print_walk_summary(const std::vector<perception::SkeletonList>& lists) {
@@ -76,11 +74,10 @@ void print_walk_summary(const std::vector<perception::SkeletonList>& lists) {
       }
     }
   }
-  std::printf("walk       mid-hip from (%.2f, %.2f) m to (%.2f, %.2f) m, path %.2f m (sampled at 10 Hz)\n", start.x(),
-              start.y(), end.x(), end.y(), path_m);
-  std::printf("closest    mid-hip %.2f m from the base's z axis at t = %.2f s; nearest keypoint %.2f m (%s) at t = %.2f s\n",
-              closest_hip_m, t_hip_s, closest_any_m, std::string(perception::coco18_name(closest_keypoint)).c_str(),
-              t_any_s);
+  std::printf("walk       mid-hip from (%.2f, %.2f) m to (%.2f, %.2f) m, path %.2f m (sampled at 10 Hz)\n", start.x(), start.y(), end.x(),
+              end.y(), path_m);
+  std::printf("closest    mid-hip %.2f m from the base's z axis at t = %.2f s; nearest keypoint %.2f m (%s) at t = %.2f s\n", closest_hip_m,
+              t_hip_s, closest_any_m, std::string(perception::coco18_name(closest_keypoint)).c_str(), t_any_s);
 }
 
 struct FromBvhOptions {
@@ -120,13 +117,12 @@ void run_from_bvh(const FromBvhOptions& o) {
   }
 
   std::printf("bvh        %s: %zu joints + %zu End Sites, %d frames at %.0f Hz (%.3f s); %d trailing duplicate frame%s trimmed\n",
-              o.bvh_path.c_str(), bvh.joints.size() - end_sites, end_sites, frames_in_file, 1.0 / bvh.frame_time_s,
-              duration_in_file_s, trimmed, trimmed == 1 ? "" : "s");
-  std::printf("session    %s: %zu skeleton lists at %g Hz on %s, latency %g ms, noise %g m (seed %llu)\n",
-              o.out_path.c_str(), lists.size(), o.rate_hz, o.channel.c_str(), o.latency_ms, o.noise_m,
-              static_cast<unsigned long long>(o.seed));
-  std::printf("placement  start (%.3f, %.3f) m, yaw %.4f rad (%.1f deg), frame panda_link0\n", params.place.x_m,
-              params.place.y_m, params.place.yaw_rad, params.place.yaw_rad * 180.0 / std::numbers::pi);
+              o.bvh_path.c_str(), bvh.joints.size() - end_sites, end_sites, frames_in_file, 1.0 / bvh.frame_time_s, duration_in_file_s,
+              trimmed, trimmed == 1 ? "" : "s");
+  std::printf("session    %s: %zu skeleton lists at %g Hz on %s, latency %g ms, noise %g m (seed %llu)\n", o.out_path.c_str(), lists.size(),
+              o.rate_hz, o.channel.c_str(), o.latency_ms, o.noise_m, static_cast<unsigned long long>(o.seed));
+  std::printf("placement  start (%.3f, %.3f) m, yaw %.4f rad (%.1f deg), frame panda_link0\n", params.place.x_m, params.place.y_m,
+              params.place.yaw_rad, params.place.yaw_rad * 180.0 / std::numbers::pi);
   print_walk_summary(lists);
 }
 
@@ -160,8 +156,7 @@ void run_info(const std::string& path, const std::string& channel) {
   const perception::SkeletonSession s = perception::load_skeleton_session(bytes, channel, limits);
   const perception::SessionLoadStats& st = s.stats;
   std::printf("session    %s: %zu bytes, %lld events\n", path.c_str(), bytes.size(), static_cast<long long>(st.log.events));
-  for (const auto& [name, n] : per_channel)
-    std::printf("channel    %-24s %lld events\n", escaped(name).c_str(), static_cast<long long>(n));
+  for (const auto& [name, n] : per_channel) std::printf("channel    %-24s %lld events\n", escaped(name).c_str(), static_cast<long long>(n));
   // What replay refuses (sim/recorded_human.cpp) is an error here too: no valid list, or log times
   // that go back or lie outside [1970, 2200).
   std::string refused;
@@ -205,17 +200,16 @@ void add_session_commands(CLI::App& app) {
   session->require_subcommand(1);
 
   auto o = std::make_shared<FromBvhOptions>();
-  CLI::App* from_bvh = session->add_subcommand(
-      "from-bvh", "BVH motion capture -> a session of COCO-18 skeletons in the robot base frame");
+  CLI::App* from_bvh = session->add_subcommand("from-bvh", "BVH motion capture -> a session of COCO-18 skeletons in the robot base frame");
   from_bvh->add_option("bvh", o->bvh_path, "BVH file (Y up; lengths in metres unless --unit-m)")->required();
   from_bvh->add_option("--out", o->out_path, "LCM log to write")->required();
-  from_bvh->add_option("--place", o->place,
-                       "x_m,y_m,yaw_rad: where the walk starts in the robot base frame and the heading of the "
-                       "mocap's forward (+Z) axis")
+  from_bvh
+      ->add_option("--place", o->place,
+                   "x_m,y_m,yaw_rad: where the walk starts in the robot base frame and the heading of the "
+                   "mocap's forward (+Z) axis")
       ->capture_default_str();
   from_bvh->add_option("--rate", o->rate_hz, "camera rate [Hz]")->capture_default_str();
-  from_bvh->add_option("--latency-ms", o->latency_ms, "tracker latency: publish time minus capture time [ms]")
-      ->capture_default_str();
+  from_bvh->add_option("--latency-ms", o->latency_ms, "tracker latency: publish time minus capture time [ms]")->capture_default_str();
   from_bvh->add_option("--noise-m", o->noise_m, "std dev of Gaussian noise on every coordinate [m]")->capture_default_str();
   from_bvh->add_option("--seed", o->seed, "noise seed")->capture_default_str();
   from_bvh->add_option("--unit-m", o->unit_m, "metres per BVH length unit")->capture_default_str();

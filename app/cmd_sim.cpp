@@ -39,8 +39,8 @@ std::vector<double> parse_numbers(const std::string& text, size_t count, const s
     values.push_back(v);
   }
   if (values.size() != count)
-    throw std::runtime_error(option + " needs " + std::to_string(count) + " numbers, got " + std::to_string(values.size()) + " ('" +
-                             text + "')");
+    throw std::runtime_error(option + " needs " + std::to_string(count) + " numbers, got " + std::to_string(values.size()) + " ('" + text +
+                             "')");
   return values;
 }
 
@@ -91,14 +91,14 @@ std::string self_executable() {
 }
 
 void print_sim_summary(const sim::SimMetrics& m, const std::string& out) {
-  std::printf("  T-TIME %.3f s%s, R-IDLE %.1f %%, C-ACT-WS %.1f %%, R-STOPS %d\n", m.t_time_s, m.finished ? "" : " (time limit: unfinished)",
-              m.r_idle_pct, m.c_act_ws_pct, m.r_stops);
+  std::printf("  T-TIME %.3f s%s, R-IDLE %.1f %%, C-ACT-WS %.1f %%, R-STOPS %d\n", m.t_time_s,
+              m.finished ? "" : " (time limit: unfinished)", m.r_idle_pct, m.c_act_ws_pct, m.r_stops);
   std::printf("  RMS stop time %.4f s, RMS zone radii %.3f / %.3f / %.3f / %.3f m\n", m.t_stop_rms_s, m.r_sz_rms_m[0], m.r_sz_rms_m[1],
               m.r_sz_rms_m[2], m.r_sz_rms_m[3]);
   std::printf("  max |tau| while braking [Nm]:");
   for (int i = 0; i < robot::kNumJoints; ++i) std::printf(" %.1f", m.tau_stop_max_Nm[i]);
-  std::printf("\n  min human-robot distance %.3f m, contacts while moving %d, tracking error RMS %.2e rad (max %.2e)\n",
-              m.min_distance_m, m.contacts_while_moving, m.tracking_rms_rad, m.tracking_max_rad);
+  std::printf("\n  min human-robot distance %.3f m, contacts while moving %d, tracking error RMS %.2e rad (max %.2e)\n", m.min_distance_m,
+              m.contacts_while_moving, m.tracking_rms_rad, m.tracking_max_rad);
   std::printf("  wrote %s/{control.csv, cycles.csv, events.json, metrics.json}\n", out.c_str());
 }
 
@@ -119,7 +119,8 @@ void add_sim_commands(CLI::App& app) {
   sim_cmd->add_option("--approach", opt->approach, "1 (optimised stop time), 2 (tentative stop times) or 3 (static ISO zones)")
       ->capture_default_str();
   CLI::Option* seed = sim_cmd->add_option("--seed", opt->seed, "seed of the random task")->capture_default_str();
-  CLI::Option* scenario = sim_cmd->add_option("--scenario", opt->scenario, "way-point scenario instead of a random task (e.g. data/scenarios/table1.yaml)");
+  CLI::Option* scenario =
+      sim_cmd->add_option("--scenario", opt->scenario, "way-point scenario instead of a random task (e.g. data/scenarios/table1.yaml)");
   seed->excludes(scenario);
   sim_cmd->add_option("--out", opt->out, "output folder")->capture_default_str();
   opt->common.add_to(*sim_cmd);
@@ -162,8 +163,10 @@ void add_sim_commands(CLI::App& app) {
     if (!opt->common.no_plots) {
       const std::string warning =
           sim::write_sim_plots(opt->out, result.series, result.metrics, model.limits.tau_max_Nm, config.metrics.r_ws_m);
-      if (warning.empty()) std::printf("  plots %s/fig7.png, %s/fig8.png\n", opt->out.c_str(), opt->out.c_str());
-      else std::fprintf(stderr, "dynzone: warning: %s\n", warning.c_str());
+      if (warning.empty())
+        std::printf("  plots %s/fig7.png, %s/fig8.png\n", opt->out.c_str(), opt->out.c_str());
+      else
+        std::fprintf(stderr, "dynzone: warning: %s\n", warning.c_str());
     }
     std::fputs(video_lines.c_str(), stdout);
   });
@@ -184,22 +187,27 @@ void add_sim_commands(CLI::App& app) {
     int encounters = 0;
   };
   auto copt = std::make_shared<CampaignCliOptions>();
-  CLI::App* campaign = app.add_subcommand("campaign", "The paper's comparison (random tasks for every approach) or adversarial encounters, in worker processes");
+  CLI::App* campaign = app.add_subcommand(
+      "campaign", "The paper's comparison (random tasks for every approach) or adversarial encounters, in worker processes");
   CLI::Option* runs_option = campaign->add_option("--runs", copt->runs, "random tasks (each run by every approach)")->capture_default_str();
-  CLI::Option* encounters_option = campaign->add_option("--encounters", copt->encounters,
+  CLI::Option* encounters_option =
+      campaign
+          ->add_option("--encounters", copt->encounters,
                        "instead of the comparison: N adversarial encounters (a person coming close, a faulty tracker, late cycles), "
                        "each scene run by every approach and stop end")
-      ->excludes(runs_option);
+          ->excludes(runs_option);
   campaign->add_option("--approaches", copt->approaches, "comma-separated approaches")->capture_default_str();
   campaign->add_option("--jobs", copt->jobs, "worker processes")->capture_default_str();
   campaign->add_option("--seed", copt->seed, "run r uses the random task of seed S + r")->capture_default_str();
-  campaign->add_option("--shard", copt->shard, "run only shard i of N (i/N, 1 <= i <= N); combine with `campaign merge`")->capture_default_str();
+  campaign->add_option("--shard", copt->shard, "run only shard i of N (i/N, 1 <= i <= N); combine with `campaign merge`")
+      ->capture_default_str();
   campaign->add_option("--out", copt->out, "campaign folder (re-running the same command resumes it)")->capture_default_str();
   copt->common.add_to(*campaign);
-  CLI::Option* stop_end_option =
-      campaign->add_option("--stop-end", copt->stop_end, "where a stop ends: free (minimum-jerk free end) or initial (the paper's q_s,f = q_s,i); "
-                                                        "encounters: both unless given")
-          ->capture_default_str();
+  CLI::Option* stop_end_option = campaign
+                                     ->add_option("--stop-end", copt->stop_end,
+                                                  "where a stop ends: free (minimum-jerk free end) or initial (the paper's q_s,f = q_s,i); "
+                                                  "encounters: both unless given")
+                                     ->capture_default_str();
   campaign->require_subcommand(0, 1);
 
   CLI::App* merge = campaign->add_subcommand("merge", "Combine the run files of campaign folders (shards) and write the summary");
@@ -216,7 +224,7 @@ void add_sim_commands(CLI::App& app) {
     std::printf("wrote %s/summary.json, %s/summary.md\n", out.c_str(), out.c_str());
   });
 
-  CLI::App* worker = campaign->add_subcommand("worker", "");   // internal: a worker process of `campaign`
+  CLI::App* worker = campaign->add_subcommand("worker", "");  // internal: a worker process of `campaign`
   worker->group("");
   worker->add_option("dir", copt->worker_dir)->required();
   worker->callback([copt] {
@@ -225,7 +233,7 @@ void add_sim_commands(CLI::App& app) {
   });
 
   campaign->callback([campaign, copt, stop_end_option, encounters_option] {
-    if (!campaign->get_subcommands().empty()) return;   // merge or worker ran
+    if (!campaign->get_subcommands().empty()) return;  // merge or worker ran
     sim::CampaignOptions o;
     o.plan.runs = copt->runs;
     o.plan.approaches = sim::parse_approaches(copt->approaches);
@@ -238,7 +246,8 @@ void add_sim_commands(CLI::App& app) {
     o.plan.human = copt->common.human();
     o.plan.encounters = copt->encounters;
     if (encounters_option->count() > 0 && (copt->encounters < 1 || copt->encounters > sim::kMaxEncounters))
-      throw std::runtime_error("--encounters " + std::to_string(copt->encounters) + " must be in [1, " + std::to_string(sim::kMaxEncounters) + "]");
+      throw std::runtime_error("--encounters " + std::to_string(copt->encounters) + " must be in [1, " +
+                               std::to_string(sim::kMaxEncounters) + "]");
     if (stop_end_option->count() > 0) o.plan.stop_ends = {o.plan.stop_end};
     o.shard = sim::Shard::parse(copt->shard);
     o.jobs = copt->jobs;
@@ -248,8 +257,8 @@ void add_sim_commands(CLI::App& app) {
     o.validate();
     const robot::Model model = robot::load_model(default_urdf_path(), default_params_path());
     const sim::CampaignReport r = sim::run_campaign(model, o);
-    std::printf("campaign %s: shard %d/%d, %d simulations (%d already done, %d run now, %zu failed)\n", o.out_dir.c_str(),
-                o.shard.index, o.shard.count, r.jobs_in_shard, r.already_done, r.finished, r.failures.size());
+    std::printf("campaign %s: shard %d/%d, %d simulations (%d already done, %d run now, %zu failed)\n", o.out_dir.c_str(), o.shard.index,
+                o.shard.count, r.jobs_in_shard, r.already_done, r.finished, r.failures.size());
     if (r.finished > 0)
       std::printf("simulated %.1f s in %.1f s wall with %d workers: %.1f simulated s per wall s per core\n", r.simulated_time_s,
                   r.wall_time_s, std::min(o.jobs, r.finished), r.simulated_time_s / r.wall_time_s / std::min(o.jobs, r.finished));
@@ -262,7 +271,10 @@ void add_sim_commands(CLI::App& app) {
     if (!r.failures.empty()) throw std::runtime_error(std::to_string(r.failures.size()) + " simulations failed (listed above)");
     const std::vector<sim::RunRecord> runs = sim::load_runs(o.out_dir, o.plan);
     std::printf("\n%s\nwrote %s/summary.json, %s/summary.md%s\n", sim::summary_markdown(o.plan, runs).c_str(), o.out_dir.c_str(),
-                o.out_dir.c_str(), !o.plots || !r.plot_warning.empty() ? "" : o.plan.is_encounters() ? ", encounters.png" : ", fig10.png, fig11.png");
+                o.out_dir.c_str(),
+                !o.plots || !r.plot_warning.empty() ? ""
+                : o.plan.is_encounters()            ? ", encounters.png"
+                                                    : ", fig10.png, fig11.png");
   });
 }
 

@@ -65,17 +65,19 @@ void add_task_commands(CLI::App& app) {
     const robot::Model m = robot::load_model(default_urdf_path(), default_params_path());
     std::printf("dynzone task check — model '%s', %.3f kg, %d capsules\n", m.name.c_str(), m.total_mass_kg(), robot::kNumCapsules);
     const Scenario s = read_scenario(opt->scenario, m);
-    const std::string scenario_problem = print_task(m, "scenario '" + s.name + "' (" + opt->scenario + ")", s.waypoints_rad, s.t_wp_s, s.floor_z_m);
+    const std::string scenario_problem =
+        print_task(m, "scenario '" + s.name + "' (" + opt->scenario + ")", s.waypoints_rad, s.t_wp_s, s.floor_z_m);
     const auto start = std::chrono::steady_clock::now();
     const safety::GeneratedTask task = safety::generate_random_task(m, seed);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     const std::string random_problem = print_task(m, "random task, seed " + std::to_string(seed), task.waypoints, task.t_wp_s, 0.0);
     std::printf("  generated in %.0f ms from %d draws: %s\n", ms, task.draws, task.rejected.summary().c_str());
-    std::printf("\nA valid task keeps every ratio <= 1 and both gaps >= 0; the paper's generator makes one joint\n"
-                "reach its velocity limit (ratio 1.000) in every segment.\n");
+    std::printf(
+        "\nA valid task keeps every ratio <= 1 and both gaps >= 0; the paper's generator makes one joint\n"
+        "reach its velocity limit (ratio 1.000) in every segment.\n");
     if (!scenario_problem.empty())
-      throw std::runtime_error("scenario '" + opt->scenario + "' is infeasible: " + scenario_problem + " (t_wp_s = " +
-                               std::to_string(s.t_wp_s) + " s); sim, replay and live refuse it");
+      throw std::runtime_error("scenario '" + opt->scenario + "' is infeasible: " + scenario_problem +
+                               " (t_wp_s = " + std::to_string(s.t_wp_s) + " s); sim, replay and live refuse it");
     if (!random_problem.empty())
       throw std::runtime_error("the random task of seed " + std::to_string(seed) + " is infeasible: " + random_problem);
   });

@@ -62,8 +62,14 @@ void add_zones_commands(CLI::App& app) {
       j["xi_m"] = sep.xi_m;
       for (int k = 0; k < robot::kNumCapsules; ++k) {
         const auto& z = terms[k];
-        j["zones"].push_back({{"capsule", m.capsules[k].name}, {"v_robot_max_mps", z.v_robot_max_mps}, {"r_v_m", z.r_v_m},
-                              {"S_h_m", z.S_h_m}, {"S_r_m", z.S_r_m}, {"S_s_m", z.S_s_m}, {"xi_m", z.xi_m}, {"r_sz_m", z.r_sz_m}});
+        j["zones"].push_back({{"capsule", m.capsules[k].name},
+                              {"v_robot_max_mps", z.v_robot_max_mps},
+                              {"r_v_m", z.r_v_m},
+                              {"S_h_m", z.S_h_m},
+                              {"S_r_m", z.S_r_m},
+                              {"S_s_m", z.S_s_m},
+                              {"xi_m", z.xi_m},
+                              {"r_sz_m", z.r_sz_m}});
       }
       std::cout << j.dump(2) << "\n";
       return;
@@ -72,12 +78,12 @@ void add_zones_commands(CLI::App& app) {
     std::printf("  t_r = %.3f s (reaction horizon T_r = 2 t_r = %.3f s, docs/safety.md), v_h = %.2f m/s, t_s,wc = %.2f s, xi = %.3f m\n",
                 opt->t_reaction_s, sep.t_reaction_s, sep.v_human_mps, opt->t_stop_wc_s, sep.xi_m);
     std::printf("  S_h = v_h (T_r + t_s,wc); S_r = v_r,max T_r; S_s = v_r,max t_s,wc / 2; r_SZ = r_v + S_h + S_r + S_s + xi\n\n");
-    std::printf("  %-14s %14s %8s %8s %8s %8s %8s %9s\n", "capsule", "v_r,max [m/s]", "r_v [m]", "S_h [m]", "S_r [m]", "S_s [m]",
-                "xi [m]", "r_SZ [m]");
+    std::printf("  %-14s %14s %8s %8s %8s %8s %8s %9s\n", "capsule", "v_r,max [m/s]", "r_v [m]", "S_h [m]", "S_r [m]", "S_s [m]", "xi [m]",
+                "r_SZ [m]");
     for (int k = 0; k < robot::kNumCapsules; ++k) {
       const auto& z = terms[k];
-      std::printf("  %-14s %14.3f %8.3f %8.3f %8.4f %8.3f %8.3f %9.3f\n", m.capsules[k].name.c_str(), z.v_robot_max_mps, z.r_v_m,
-                  z.S_h_m, z.S_r_m, z.S_s_m, z.xi_m, z.r_sz_m);
+      std::printf("  %-14s %14.3f %8.3f %8.3f %8.4f %8.3f %8.3f %9.3f\n", m.capsules[k].name.c_str(), z.v_robot_max_mps, z.r_v_m, z.S_h_m,
+                  z.S_r_m, z.S_s_m, z.xi_m, z.r_sz_m);
     }
   });
 }

@@ -23,9 +23,7 @@ namespace {
 // A scenario is a few hundred bytes; a larger file is not one (and is not read into memory).
 constexpr std::uintmax_t kScenarioMaxBytes = 4u << 20;
 
-[[noreturn]] void fail(const std::string& path, const std::string& what) {
-  throw std::runtime_error("scenario '" + path + "': " + what);
-}
+[[noreturn]] void fail(const std::string& path, const std::string& what) { throw std::runtime_error("scenario '" + path + "': " + what); }
 
 std::string num(double v) {
   std::ostringstream s;
@@ -87,7 +85,8 @@ std::vector<SegmentCheck> check_task(const robot::Model& m, const std::vector<ro
 
 Scenario read_scenario(const std::string& path, const robot::Model& model) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) fail(path, std::filesystem::exists(path, ec) ? "is not a regular file" : "file does not exist");
+  if (!std::filesystem::is_regular_file(path, ec))
+    fail(path, std::filesystem::exists(path, ec) ? "is not a regular file" : "file does not exist");
   if (const std::uintmax_t bytes = std::filesystem::file_size(path, ec); !ec && bytes > kScenarioMaxBytes)
     fail(path, "the file has " + std::to_string(bytes) + " bytes, more than " + std::to_string(kScenarioMaxBytes));
   std::ifstream in(path, std::ios::binary);
@@ -130,7 +129,8 @@ Scenario parse_scenario(const std::string& text, const std::string& path, const 
   }
   using Task = robot::WaypointTrajectory;
   if (!(s.t_wp_s >= Task::kMinSegmentTime_s && s.t_wp_s <= Task::kMaxSegmentTime_s))
-    fail(path, "t_wp_s = " + num(s.t_wp_s) + " s must lie in [" + num(Task::kMinSegmentTime_s) + ", " + num(Task::kMaxSegmentTime_s) + "] s");
+    fail(path,
+         "t_wp_s = " + num(s.t_wp_s) + " s must lie in [" + num(Task::kMinSegmentTime_s) + ", " + num(Task::kMaxSegmentTime_s) + "] s");
   const YAML::Node wps = root["waypoints_rad"];
   if (!wps.IsSequence() || wps.size() < 2) fail(path, "'waypoints_rad' must list the start and at least one way point");
   if (wps.size() > static_cast<std::size_t>(Task::kMaxWaypoints) + 1)
@@ -148,8 +148,8 @@ Scenario parse_scenario(const std::string& text, const std::string& path, const 
       }
       if (!std::isfinite(q[i])) fail(path, where + "[" + std::to_string(i) + "] is not finite");
       if (q[i] < model.limits.q_min_rad[i] || q[i] > model.limits.q_max_rad[i])
-        fail(path, where + " joint " + std::to_string(i + 1) + " = " + num(q[i]) + " rad is outside [" +
-                       num(model.limits.q_min_rad[i]) + ", " + num(model.limits.q_max_rad[i]) + "]");
+        fail(path, where + " joint " + std::to_string(i + 1) + " = " + num(q[i]) + " rad is outside [" + num(model.limits.q_min_rad[i]) +
+                       ", " + num(model.limits.q_max_rad[i]) + "]");
     }
     s.waypoints_rad.push_back(q);
   }

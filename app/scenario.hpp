@@ -22,8 +22,8 @@ namespace dynzone::app {
 struct Scenario {
   std::string name;
   double t_wp_s = 2.0;
-  std::vector<robot::Vector7d> waypoints_rad;   ///< [0] is the start configuration.
-  double floor_z_m = 0.0;                       ///< Floor height in the base frame; in [kMinFloorZ_m, 0].
+  std::vector<robot::Vector7d> waypoints_rad;  ///< [0] is the start configuration.
+  double floor_z_m = 0.0;                      ///< Floor height in the base frame; in [kMinFloorZ_m, 0].
 };
 
 /// Lowest floor a scenario may declare [m]: a pedestal higher than 2 m is not a workcell.
@@ -36,9 +36,9 @@ inline constexpr double kMinFloorZ_m = -2.0;
 /// of the base) [m].
 struct SegmentCheck {
   double velocity_ratio = 0.0;
-  int velocity_joint = 1;   ///< 1..7
+  int velocity_joint = 1;  ///< 1..7
   double torque_ratio = 0.0;
-  int torque_joint = 1;     ///< 1..7
+  int torque_joint = 1;  ///< 1..7
   double self_gap_m = 0.0;
   double floor_gap_m = 0.0;
 

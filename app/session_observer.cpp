@@ -5,8 +5,7 @@
 
 namespace dynzone::app {
 
-SessionTelemetry::SessionTelemetry(safety::Approach approach, telemetry::TelemetryPublisher* publisher,
-                                   bool print_events)
+SessionTelemetry::SessionTelemetry(safety::Approach approach, telemetry::TelemetryPublisher* publisher, bool print_events)
     : approach_(approach), publisher_(publisher), print_events_(print_events) {}
 
 void SessionTelemetry::on_cycle(const Cycle& c) {

@@ -34,7 +34,8 @@ safety::StopSolver parse_solver(const std::string& text) {
 robot::StopEnd parse_stop_end(const std::string& text) {
   if (text == "free") return robot::StopEnd::kMinimumJerk;
   if (text == "initial") return robot::StopEnd::kInitial;
-  throw std::runtime_error("--stop-end '" + text + "' is not a stop end (free: the minimum-jerk free end; initial: the paper's q_s,f = q_s,i)");
+  throw std::runtime_error("--stop-end '" + text +
+                           "' is not a stop end (free: the minimum-jerk free end; initial: the paper's q_s,f = q_s,i)");
 }
 
 void RuleOptions::add_to(CLI::App& cmd) {
@@ -55,14 +56,22 @@ void RuleOptions::add_to(CLI::App& cmd) {
 
 void RuleOptions::apply(safety::SupervisorParams& p) const {
   p.stop_time.stop_end = parse_stop_end(stop_end);
-  if (directed_speed == "auto") p.separation.directed_speed = safety::default_directed_speed(p.approach);
-  else if (directed_speed == "end-caps") p.separation.directed_speed = safety::DirectedSpeed::kEndCaps;
-  else if (directed_speed == "conservative") p.separation.directed_speed = safety::DirectedSpeed::kConservative;
-  else if (directed_speed == "undirected") p.separation.directed_speed = safety::DirectedSpeed::kUndirected;
-  else throw std::runtime_error("--directed-speed '" + directed_speed + "' is not auto, end-caps, conservative or undirected");
-  if (static_zones == "per-capsule") p.static_zones = safety::StaticZoneShape::kPerCapsule;
-  else if (static_zones == "uniform") p.static_zones = safety::StaticZoneShape::kUniform;
-  else throw std::runtime_error("--static-zones '" + static_zones + "' is not per-capsule or uniform");
+  if (directed_speed == "auto")
+    p.separation.directed_speed = safety::default_directed_speed(p.approach);
+  else if (directed_speed == "end-caps")
+    p.separation.directed_speed = safety::DirectedSpeed::kEndCaps;
+  else if (directed_speed == "conservative")
+    p.separation.directed_speed = safety::DirectedSpeed::kConservative;
+  else if (directed_speed == "undirected")
+    p.separation.directed_speed = safety::DirectedSpeed::kUndirected;
+  else
+    throw std::runtime_error("--directed-speed '" + directed_speed + "' is not auto, end-caps, conservative or undirected");
+  if (static_zones == "per-capsule")
+    p.static_zones = safety::StaticZoneShape::kPerCapsule;
+  else if (static_zones == "uniform")
+    p.static_zones = safety::StaticZoneShape::kUniform;
+  else
+    throw std::runtime_error("--static-zones '" + static_zones + "' is not per-capsule or uniform");
   if (!(torque_margin >= 0.0 && torque_margin <= 0.5))
     throw std::runtime_error("--torque-margin " + num(torque_margin) + " must be in [0, 0.5]");
   p.stop_time.torque_margin = torque_margin;
@@ -87,7 +96,8 @@ void FreshnessOptions::add_to(CLI::App& cmd) {
 
 void FreshnessOptions::apply(safety::SupervisorParams& p, bool realtime) const {
   auto in = [](double v, double lo, double hi, const char* option, const char* unit) {
-    if (!(v >= lo && v <= hi)) throw std::runtime_error(std::string(option) + " " + num(v) + " must be in [" + num(lo) + ", " + num(hi) + "] " + unit);
+    if (!(v >= lo && v <= hi))
+      throw std::runtime_error(std::string(option) + " " + num(v) + " must be in [" + num(lo) + ", " + num(hi) + "] " + unit);
   };
   // Upper limits: beyond them the zones grow past the workspace and the watchdog means nothing.
   in(max_age_s, 1e-3, 2.0, "--max-age", "s");
@@ -143,9 +153,7 @@ void check_video_options(const SessionVideoOptions& o) {
     throw std::runtime_error("--stream-rate " + num(o.stream_rate_hz) + " must be in (0, 1000] images per second");
 }
 
-std::string TaskChoice::describe() const {
-  return seed >= 0 ? "random task seed " + std::to_string(seed) : "scenario '" + task + "'";
-}
+std::string TaskChoice::describe() const { return seed >= 0 ? "random task seed " + std::to_string(seed) : "scenario '" + task + "'"; }
 
 TaskChoice choose_task(const robot::Model& model, const std::string& scenario_path, std::uint64_t seed, int num_waypoints) {
   TaskChoice c;
@@ -178,8 +186,7 @@ void write_session_files(const std::string& dir, const sim::SimResult& result, c
   } catch (const std::runtime_error& e) {
     series = e.what();
   }
-  if (!metrics.empty() || !series.empty())
-    throw std::runtime_error(metrics + (metrics.empty() || series.empty() ? "" : "; ") + series);
+  if (!metrics.empty() || !series.empty()) throw std::runtime_error(metrics + (metrics.empty() || series.empty() ? "" : "; ") + series);
 }
 
 }  // namespace dynzone::app

@@ -64,10 +64,10 @@ safety::Approach parse_approach(const std::string& text);
 safety::StopSolver parse_solver(const std::string& text);
 
 struct TaskChoice {
-  std::vector<robot::Vector7d> waypoints;   ///< [0] is the start configuration.
+  std::vector<robot::Vector7d> waypoints;  ///< [0] is the start configuration.
   double t_wp_s = 2.0;
-  std::string task;                         ///< The scenario's name or "random".
-  std::int64_t seed = -1;                   ///< The random task's seed; -1 for a scenario.
+  std::string task;        ///< The scenario's name or "random".
+  std::int64_t seed = -1;  ///< The random task's seed; -1 for a scenario.
   /// "scenario 'table1'" or "random task seed 7".
   [[nodiscard]] std::string describe() const;
 };

@@ -13,9 +13,12 @@ namespace {
 
 render::SafetyState safety_state(safety::SupervisorState s) {
   switch (s) {
-    case safety::SupervisorState::kStopping: return render::SafetyState::kStopping;
-    case safety::SupervisorState::kStopped: return render::SafetyState::kStopped;
-    default: return render::SafetyState::kClear;
+    case safety::SupervisorState::kStopping:
+      return render::SafetyState::kStopping;
+    case safety::SupervisorState::kStopped:
+      return render::SafetyState::kStopped;
+    default:
+      return render::SafetyState::kClear;
   }
 }
 
@@ -30,7 +33,8 @@ render::CameraModel session_camera(int width_px, int height_px) {
 
 }  // namespace
 
-render::RenderScene cycle_scene(const robot::Model& model, const sim::CycleSample& c, const robot::Vector7d& q_rad, const std::string& approach) {
+render::RenderScene cycle_scene(const robot::Model& model, const sim::CycleSample& c, const robot::Vector7d& q_rad,
+                                const std::string& approach) {
   render::RenderScene s;
   s.time_s = c.t_s;
   s.approach = approach;
@@ -38,8 +42,7 @@ render::RenderScene cycle_scene(const robot::Model& model, const sim::CycleSampl
   s.min_distance_m = c.human.count > 0 ? c.min_distance_m : std::nan("");
   s.state = safety_state(c.state);
   s.robot_capsules = robot::robot_capsules(model, robot::forward_kinematics(model, q_rad));
-  for (int z = 0; z < robot::kNumCapsules; ++z)
-    s.zone_capsules[z] = {c.zones[z].axis.a_m, c.zones[z].axis.b_m, c.zones[z].radius_m};
+  for (int z = 0; z < robot::kNumCapsules; ++z) s.zone_capsules[z] = {c.zones[z].axis.a_m, c.zones[z].axis.b_m, c.zones[z].radius_m};
   s.human_capsules.assign(c.human.capsules.begin(), c.human.capsules.begin() + std::max(c.human.count, 0));
   return s;
 }

@@ -20,8 +20,8 @@
 namespace dynzone::app {
 
 struct SessionVideoOptions {
-  bool video = false;                 ///< Write DIR/session.mp4.
-  std::string stream_url;             ///< Publish JPEG bot_core.image_t on OVERLAY_IMAGE here; empty: no stream.
+  bool video = false;      ///< Write DIR/session.mp4.
+  std::string stream_url;  ///< Publish JPEG bot_core.image_t on OVERLAY_IMAGE here; empty: no stream.
   double stream_rate_hz = 10.0;
   int width_px = 640, height_px = 480;
   double fps = 30.0;

@@ -75,7 +75,8 @@ void fill7(std::vector<double>& out, const robot::Vector7d& v) {
 }  // namespace
 
 void DriverSimParams::validate(const robot::Model& model) const {
-  if (!(expire_s > 0.0 && expire_s <= 10.0)) throw std::invalid_argument("expire_s = " + std::to_string(expire_s) + " must be in (0, 10] s");
+  if (!(expire_s > 0.0 && expire_s <= 10.0))
+    throw std::invalid_argument("expire_s = " + std::to_string(expire_s) + " must be in (0, 10] s");
   if (!(low_pass_hz > 0.0 && low_pass_hz <= 1000.0))
     throw std::invalid_argument("low_pass_hz = " + std::to_string(low_pass_hz) + " must be in (0, 1000] Hz");
   if (!(tick_s >= 1e-4 && tick_s <= 0.1)) throw std::invalid_argument("tick_s = " + std::to_string(tick_s) + " must be in [0.1, 100] ms");
@@ -109,8 +110,9 @@ DriverSimStats run_driver_sim(const robot::Model& model, const DriverSimParams& 
 
   drake::lcmt_panda_status status;
   status.num_joints = kJoints;
-  for (std::vector<double>* v : {&status.joint_position, &status.joint_position_desired, &status.joint_velocity, &status.joint_velocity_desired,
-                                 &status.joint_acceleration_desired, &status.joint_torque, &status.joint_torque_desired, &status.joint_torque_external})
+  for (std::vector<double>* v :
+       {&status.joint_position, &status.joint_position_desired, &status.joint_velocity, &status.joint_velocity_desired,
+        &status.joint_acceleration_desired, &status.joint_torque, &status.joint_torque_desired, &status.joint_torque_external})
     v->assign(kJoints, 0.0);
   status.control_mode = 0;
   std::vector<std::uint8_t> buffer(static_cast<std::size_t>(status.getEncodedSize()));
@@ -179,8 +181,10 @@ DriverSimStats run_driver_sim(const robot::Model& model, const DriverSimParams& 
         fresh = true;
         for (int i = 0; i < kJoints; ++i) {
           const auto j = static_cast<std::size_t>(i);
-          if (p.mode == PandaControlMode::kVelocity) v_cmd[i] = inbox.newest.joint_velocity[j];
-          else q_target[i] = inbox.newest.joint_position[j];
+          if (p.mode == PandaControlMode::kVelocity)
+            v_cmd[i] = inbox.newest.joint_velocity[j];
+          else
+            q_target[i] = inbox.newest.joint_position[j];
         }
       }
     }

@@ -37,13 +37,13 @@
 namespace dynzone::bridge {
 
 struct DriverSimParams {
-  std::string lcm_url;                  ///< "" is LCM's default.
+  std::string lcm_url;  ///< "" is LCM's default.
   std::string status_channel = kStatusChannel;
   std::string command_channel = kCommandChannel;
   PandaControlMode mode = PandaControlMode::kVelocity;
-  double expire_s = 0.1;                ///< drake-franka-driver's --expire_sec default.
-  double low_pass_hz = 30.0;            ///< libfranka's --low_pass_freq of the driver.
-  double tick_s = 1e-3;                 ///< libfranka's control period.
+  double expire_s = 0.1;                             ///< drake-franka-driver's --expire_sec default.
+  double low_pass_hz = 30.0;                         ///< libfranka's --low_pass_freq of the driver.
+  double tick_s = 1e-3;                              ///< libfranka's control period.
   robot::Vector7d q0_rad = robot::Vector7d::Zero();  ///< Where the arm starts, at rest.
 
   /// Throws std::invalid_argument naming the field out of range (q0 outside the joint limits too).
@@ -52,12 +52,12 @@ struct DriverSimParams {
 
 struct DriverSimStats {
   std::int64_t ticks = 0;
-  std::int64_t skipped_ticks = 0;     ///< Ticks missed while more than 10 behind.
-  std::int64_t commands = 0;          ///< Commands received (valid or not).
-  std::int64_t undecodable = 0;       ///< Of them, did not decode.
-  std::int64_t expired_ticks = 0;     ///< Ticks whose newest command was older than expire_s (or none yet).
-  std::string error;                  ///< Why the robot went into its error state; empty if it did not.
-  double travel_rad = 0.0;            ///< Sum over joints of the path each joint travelled.
+  std::int64_t skipped_ticks = 0;  ///< Ticks missed while more than 10 behind.
+  std::int64_t commands = 0;       ///< Commands received (valid or not).
+  std::int64_t undecodable = 0;    ///< Of them, did not decode.
+  std::int64_t expired_ticks = 0;  ///< Ticks whose newest command was older than expire_s (or none yet).
+  std::string error;               ///< Why the robot went into its error state; empty if it did not.
+  double travel_rad = 0.0;         ///< Sum over joints of the path each joint travelled.
 };
 
 /// Runs the simulated driver until `stop` becomes true. `on_ready` is called once the bus is open

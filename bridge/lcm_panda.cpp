@@ -221,9 +221,10 @@ void LcmPanda::wait_until_ready(const robot::Vector7d& q_start_rad, double timeo
     }
     if (Clock::now() >= end) {
       const LcmPandaStats st = stats();
-      throw std::runtime_error("no robot status on " + m.params.status_channel + " of '" + m.params.lcm_url + "' within " +
-                               fmt("%.1f s", timeout_s) + " (is drake-franka-driver or `dynzone robot driver --sim` running on that bus?)" +
-                               (st.first_problem.empty() ? "" : "; " + std::to_string(st.statuses_rejected) + " rejected, first: " + st.first_problem));
+      throw std::runtime_error(
+          "no robot status on " + m.params.status_channel + " of '" + m.params.lcm_url + "' within " + fmt("%.1f s", timeout_s) +
+          " (is drake-franka-driver or `dynzone robot driver --sim` running on that bus?)" +
+          (st.first_problem.empty() ? "" : "; " + std::to_string(st.statuses_rejected) + " rejected, first: " + st.first_problem));
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
@@ -233,8 +234,10 @@ void LcmPanda::wait_until_ready(const robot::Vector7d& q_start_rad, double timeo
                              ", not move: start the driver in " + to_string(m.params.mode) + " mode and clear any error first");
   for (int i = 0; i < kJoints; ++i)
     if (!(std::abs(m.q[i] - q_start_rad[i]) <= tolerance_rad))
-      throw std::runtime_error("the robot's joint " + std::to_string(i + 1) + fmt(" is at %.4f rad, %.4f rad from the task's start (tolerance %.4f rad): ", m.q[i], m.q[i] - q_start_rad[i], tolerance_rad) +
-                               "move it to the first way point before the session");
+      throw std::runtime_error(
+          "the robot's joint " + std::to_string(i + 1) +
+          fmt(" is at %.4f rad, %.4f rad from the task's start (tolerance %.4f rad): ", m.q[i], m.q[i] - q_start_rad[i], tolerance_rad) +
+          "move it to the first way point before the session");
   if (m.foreign) throw std::runtime_error("another process already publishes on " + m.params.command_channel + ": one commander at a time");
 }
 
@@ -251,8 +254,10 @@ void LcmPanda::measure(double, robot::PlantReading& out) {
     if (m.have_status && m.arrived == m.used_arrival)
       m.status_arrived.wait_until(lock, now + kStatusWait, [&] { return m.arrived != m.used_arrival; });
     const double age_s = std::chrono::duration<double>(Clock::now() - (m.have_status ? m.arrived : m.created)).count();
-    if (m.foreign) m.latch(robot::PlantFault::kForeignCommander);
-    else if (m.restarted) m.latch(robot::PlantFault::kDriverRestarted);
+    if (m.foreign)
+      m.latch(robot::PlantFault::kForeignCommander);
+    else if (m.restarted)
+      m.latch(robot::PlantFault::kDriverRestarted);
     else if (age_s > m.params.lost_after_s) {
       m.latch(robot::PlantFault::kDriverLost);
       m.fault_age_s = age_s;
@@ -261,7 +266,8 @@ void LcmPanda::measure(double, robot::PlantReading& out) {
       m.fault_robot_mode = m.robot_mode;
     }
     if (!robot::ends_session(m.fault)) {
-      if (m.have_status && age_s <= m.params.max_status_age_s) m.fault = robot::PlantFault::kNone;
+      if (m.have_status && age_s <= m.params.max_status_age_s)
+        m.fault = robot::PlantFault::kNone;
       else {
         m.fault = robot::PlantFault::kStatusStale;
         m.fault_age_s = age_s;
@@ -330,13 +336,16 @@ std::string LcmPanda::describe_fault() const {
   const std::string& command = m.params.command_channel;
   std::lock_guard lock(m.mutex);
   switch (m.fault) {
-    case robot::PlantFault::kNone: return "";
+    case robot::PlantFault::kNone:
+      return "";
     case robot::PlantFault::kStatusStale:
       return fmt("the newest status is %.3f s old, limit %.3f s (--max-status-age): the robot's state is unknown, stopping", m.fault_age_s,
                  m.params.max_status_age_s);
     case robot::PlantFault::kDriverLost:
-      return "no status on " + status + fmt(" for %.3f s (limit %.3f s): the driver is gone; nothing more is sent (the driver turns a missing command into zero velocity)",
-                                            m.fault_age_s, m.params.lost_after_s);
+      return "no status on " + status +
+             fmt(" for %.3f s (limit %.3f s): the driver is gone; nothing more is sent (the driver turns a missing command into zero "
+                 "velocity)",
+                 m.fault_age_s, m.params.lost_after_s);
     case robot::PlantFault::kRobotError:
       return "the robot reports mode " + to_string(static_cast<PandaRobotMode>(m.fault_robot_mode)) +
              ", not move: it has stopped on its own (a reflex, the user stop or a rejected command); nothing more is sent, "

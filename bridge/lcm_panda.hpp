@@ -34,14 +34,14 @@
 namespace dynzone::bridge {
 
 struct LcmPandaParams {
-  std::string lcm_url;                          ///< "" is LCM's default ($LCM_DEFAULT_URL).
+  std::string lcm_url;  ///< "" is LCM's default ($LCM_DEFAULT_URL).
   std::string status_channel = kStatusChannel;
   std::string command_channel = kCommandChannel;
   PandaControlMode mode = PandaControlMode::kVelocity;
-  double max_status_age_s = 0.010;              ///< Ten status periods: older, the robot's state is unknown → stop.
-  double lost_after_s = 0.250;                  ///< No status for this long: the driver is gone → the session ends.
-  double max_tracking_error_rad = 0.10;         ///< Per joint, |q_ref − q|: further → the session ends.
-  double position_gain_per_s = 20.0;            ///< K of the velocity command [1/s].
+  double max_status_age_s = 0.010;       ///< Ten status periods: older, the robot's state is unknown → stop.
+  double lost_after_s = 0.250;           ///< No status for this long: the driver is gone → the session ends.
+  double max_tracking_error_rad = 0.10;  ///< Per joint, |q_ref − q|: further → the session ends.
+  double position_gain_per_s = 20.0;     ///< K of the velocity command [1/s].
 
   /// Throws std::invalid_argument naming the field out of range.
   void validate() const;
@@ -51,9 +51,9 @@ struct LcmPandaStats {
   std::int64_t statuses = 0;           ///< Valid statuses received.
   std::int64_t statuses_rejected = 0;  ///< Did not decode, not 7 joints, or not finite.
   std::int64_t commands_sent = 0;
-  std::int64_t foreign_commands = 0;   ///< Commands on the channel this session did not send.
+  std::int64_t foreign_commands = 0;  ///< Commands on the channel this session did not send.
   std::int64_t publish_errors = 0;
-  std::string first_problem;           ///< The first rejected status, described.
+  std::string first_problem;  ///< The first rejected status, described.
   /// Status arrival → the command of that step published [s], over every command sent (1 µs bins);
   /// NaN before the first command.
   double latency_p50_s = 0.0, latency_p99_s = 0.0, latency_p999_s = 0.0, latency_max_s = 0.0;

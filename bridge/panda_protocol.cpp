@@ -7,9 +7,12 @@ namespace dynzone::bridge {
 
 const char* to_string(PandaControlMode mode) {
   switch (mode) {
-    case PandaControlMode::kPosition: return "position";
-    case PandaControlMode::kVelocity: return "velocity";
-    case PandaControlMode::kTorque: return "torque";
+    case PandaControlMode::kPosition:
+      return "position";
+    case PandaControlMode::kVelocity:
+      return "velocity";
+    case PandaControlMode::kTorque:
+      return "torque";
   }
   return "unknown";
 }
@@ -22,13 +25,20 @@ PandaControlMode parse_control_mode(const std::string& text, const std::string& 
 
 std::string to_string(PandaRobotMode mode) {
   switch (mode) {
-    case PandaRobotMode::kOther: return "other";
-    case PandaRobotMode::kIdle: return "idle";
-    case PandaRobotMode::kMove: return "move";
-    case PandaRobotMode::kGuiding: return "guiding";
-    case PandaRobotMode::kReflex: return "reflex";
-    case PandaRobotMode::kUserStopped: return "user_stopped";
-    case PandaRobotMode::kAutomaticErrorRecovery: return "automatic_error_recovery";
+    case PandaRobotMode::kOther:
+      return "other";
+    case PandaRobotMode::kIdle:
+      return "idle";
+    case PandaRobotMode::kMove:
+      return "move";
+    case PandaRobotMode::kGuiding:
+      return "guiding";
+    case PandaRobotMode::kReflex:
+      return "reflex";
+    case PandaRobotMode::kUserStopped:
+      return "user_stopped";
+    case PandaRobotMode::kAutomaticErrorRecovery:
+      return "automatic_error_recovery";
   }
   return "unknown (" + std::to_string(static_cast<int>(mode)) + ")";
 }

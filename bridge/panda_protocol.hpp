@@ -27,7 +27,15 @@ const char* to_string(PandaControlMode mode);
 PandaControlMode parse_control_mode(const std::string& text, const std::string& option);
 
 /// lcmt_panda_status.robot_mode (libfranka's RobotMode).
-enum class PandaRobotMode : std::int8_t { kOther = 0, kIdle = 1, kMove = 2, kGuiding = 3, kReflex = 4, kUserStopped = 5, kAutomaticErrorRecovery = 6 };
+enum class PandaRobotMode : std::int8_t {
+  kOther = 0,
+  kIdle = 1,
+  kMove = 2,
+  kGuiding = 3,
+  kReflex = 4,
+  kUserStopped = 5,
+  kAutomaticErrorRecovery = 6
+};
 /// "move", "reflex", ...; "unknown (N)" for a value outside the enum.
 std::string to_string(PandaRobotMode mode);
 

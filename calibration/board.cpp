@@ -14,8 +14,7 @@ namespace {
 // Tag-frame corner directions in TagDetection's order (see tag_detector.hpp).
 constexpr double kCornerSigns[4][2] = {{-1.0, 1.0}, {1.0, 1.0}, {1.0, -1.0}, {-1.0, -1.0}};
 
-const char* const kBoardForms =
-    "chessboard:COLSxROWS:SQUARE_M, tag:ID:SIZE_M or taggrid:COLSxROWS:TAG_M:GAP_M[:FIRST_ID]";
+const char* const kBoardForms = "chessboard:COLSxROWS:SQUARE_M, tag:ID:SIZE_M or taggrid:COLSxROWS:TAG_M:GAP_M[:FIRST_ID]";
 
 std::vector<std::string> split(const std::string& text, char separator) {
   std::vector<std::string> parts;
@@ -64,9 +63,7 @@ std::vector<Eigen::Vector3d> ChessboardSpec::corners_Board() const {
   return corners;
 }
 
-TagBoard TagBoard::single(const std::string& family, int id, double size_m) {
-  return grid(family, 1, 1, size_m, 0.0, id);
-}
+TagBoard TagBoard::single(const std::string& family, int id, double size_m) { return grid(family, 1, 1, size_m, 0.0, id); }
 
 TagBoard TagBoard::grid(const std::string& family, int cols, int rows, double size_m, double gap_m, int first_id) {
   TagBoard board;
@@ -74,8 +71,8 @@ TagBoard TagBoard::grid(const std::string& family, int cols, int rows, double si
   const double pitch_m = size_m + gap_m;
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
-      board.tags.push_back({first_id + r * cols + c, size_m,
-                            Eigen::Vector2d((c - 0.5 * (cols - 1)) * pitch_m, (r - 0.5 * (rows - 1)) * pitch_m)});
+      board.tags.push_back(
+          {first_id + r * cols + c, size_m, Eigen::Vector2d((c - 0.5 * (cols - 1)) * pitch_m, (r - 0.5 * (rows - 1)) * pitch_m)});
     }
   }
   return board;
@@ -104,13 +101,12 @@ void TagBoard::validate() const {
   std::map<int, int> seen;
   for (const Tag& tag : tags) {
     if (tag.id < 0 || tag.id >= info.code_count) {
-      throw std::invalid_argument("tag board: id " + std::to_string(tag.id) + " is out of range for " + family +
-                                  " (0.." + std::to_string(info.code_count - 1) + ")");
+      throw std::invalid_argument("tag board: id " + std::to_string(tag.id) + " is out of range for " + family + " (0.." +
+                                  std::to_string(info.code_count - 1) + ")");
     }
     if (++seen[tag.id] > 1) throw std::invalid_argument("tag board: id " + std::to_string(tag.id) + " appears twice");
     if (!(std::isfinite(tag.size_m) && tag.size_m > 0.0)) {
-      throw std::invalid_argument("tag board: tag " + std::to_string(tag.id) + " size_m = " + std::to_string(tag.size_m) +
-                                  " must be > 0");
+      throw std::invalid_argument("tag board: tag " + std::to_string(tag.id) + " size_m = " + std::to_string(tag.size_m) + " must be > 0");
     }
   }
 }

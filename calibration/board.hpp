@@ -32,7 +32,7 @@ struct ChessboardSpec {
 struct TagBoard {
   struct Tag {
     int id = 0;
-    double size_m = 0.0;  ///< Edge of the tag's black square (the library's "tagsize"), metres.
+    double size_m = 0.0;                                         ///< Edge of the tag's black square (the library's "tagsize"), metres.
     Eigen::Vector2d p_BoardTag_Board = Eigen::Vector2d::Zero();  ///< Tag centre in B (z = 0), metres.
   };
   std::string family = "tag36h11";
@@ -71,10 +71,10 @@ std::string describe(const BoardSpec& board);
 struct BoardObservation {
   std::vector<Eigen::Vector3d> points_Board;  ///< Object points in B, metres.
   std::vector<Eigen::Vector2d> points_px;     ///< Their images, pixels (OpenCV convention).
-  int tags_found = 0;             ///< Board tags used (0 for a chessboard).
-  int duplicate_ids = 0;          ///< Board ids seen more than once in the image and therefore not used.
-  double min_decision_margin = 0; ///< Weakest decision margin among the tags used.
-  double mean_tag_edge_px = 0;    ///< Mean edge length of the used tags in the image (feedback: > 100 px is good).
+  int tags_found = 0;                         ///< Board tags used (0 for a chessboard).
+  int duplicate_ids = 0;                      ///< Board ids seen more than once in the image and therefore not used.
+  double min_decision_margin = 0;             ///< Weakest decision margin among the tags used.
+  double mean_tag_edge_px = 0;                ///< Mean edge length of the used tags in the image (feedback: > 100 px is good).
 };
 
 /// Pairs detections with the board's tags: detections of other families or ids are ignored, an id

@@ -38,8 +38,8 @@ Eigen::Matrix3d read_rotation(detail::StrictMap& parent, const std::string& key)
       try {
         R(static_cast<int>(r), static_cast<int>(c)) = rows[r][c].as<double>();
       } catch (const YAML::Exception&) {
-        throw std::runtime_error(name + "[" + std::to_string(r) + "][" + std::to_string(c) + "] = '" +
-                                 YAML::Dump(rows[r][c]) + "' is not a number");
+        throw std::runtime_error(name + "[" + std::to_string(r) + "][" + std::to_string(c) + "] = '" + YAML::Dump(rows[r][c]) +
+                                 "' is not a number");
       }
     }
   }
@@ -58,10 +58,11 @@ void CameraCalibration::validate(const std::string& source) const {
   if (!R.allFinite() || !X_BaseCamera.translation().allFinite()) fail("X_BaseCamera has a non-finite value");
   const double orthonormality_error = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (orthonormality_error > kRotationTolerance) {
-    fail("X_BaseCamera.rotation is not orthonormal: max |R^T R - I| = " + number_text(orthonormality_error) +
-         " (tolerance " + number_text(kRotationTolerance) + ")");
+    fail("X_BaseCamera.rotation is not orthonormal: max |R^T R - I| = " + number_text(orthonormality_error) + " (tolerance " +
+         number_text(kRotationTolerance) + ")");
   }
-  if (R.determinant() < 0.0) fail("X_BaseCamera.rotation has determinant " + number_text(R.determinant()) + " (a reflection, not a rotation)");
+  if (R.determinant() < 0.0)
+    fail("X_BaseCamera.rotation has determinant " + number_text(R.determinant()) + " (a reflection, not a rotation)");
   const Eigen::Vector3d t = X_BaseCamera.translation();
   if (t.stableNorm() > kMaxCameraDistance_m) {
     fail("X_BaseCamera.translation_m = [" + number_text(t.x()) + ", " + number_text(t.y()) + ", " + number_text(t.z()) +

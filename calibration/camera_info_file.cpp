@@ -19,8 +19,8 @@ std::vector<double> read_matrix(detail::StrictMap& parent, const std::string& ke
   detail::StrictMap m = parent.map(key);
   const int r = m.integer("rows"), c = m.integer("cols");
   if (r * c != rows * cols) {
-    throw std::runtime_error(m.name("rows") + " x cols = " + std::to_string(r) + " x " + std::to_string(c) +
-                             ", expected " + std::to_string(rows) + " x " + std::to_string(cols));
+    throw std::runtime_error(m.name("rows") + " x cols = " + std::to_string(r) + " x " + std::to_string(c) + ", expected " +
+                             std::to_string(rows) + " x " + std::to_string(cols));
   }
   std::vector<double> data = m.numbers("data", rows * cols);
   m.finish();
@@ -41,8 +41,7 @@ std::string camera_info_yaml(const IntrinsicsResult& result, const std::string& 
   out << YAML::Key << "distortion_model" << YAML::Value << "plumb_bob";
   emit_matrix(out, "distortion_coefficients", 1, 5, std::vector<double>(k.distortion.data(), k.distortion.data() + 5));
   emit_matrix(out, "rectification_matrix", 3, 3, {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0});
-  emit_matrix(out, "projection_matrix", 3, 4,
-              {k.fx_px, 0.0, k.cx_px, 0.0, 0.0, k.fy_px, k.cy_px, 0.0, 0.0, 0.0, 1.0, 0.0});
+  emit_matrix(out, "projection_matrix", 3, 4, {k.fx_px, 0.0, k.cx_px, 0.0, 0.0, k.fy_px, k.cy_px, 0.0, 0.0, 0.0, 1.0, 0.0});
   out << YAML::Key << "board" << YAML::Value << result.board;
   out << YAML::Key << "rms_reprojection_error_px" << YAML::Value << result.rms_px;
   out << YAML::Key << "sigma_fx_fy_cx_cy_px" << YAML::Value << YAML::Flow
@@ -57,8 +56,7 @@ std::string camera_info_yaml(const IntrinsicsResult& result, const std::string& 
   return std::string(out.c_str()) + "\n";
 }
 
-void write_camera_info_file(const std::filesystem::path& path, const IntrinsicsResult& result,
-                            const std::string& camera_name) {
+void write_camera_info_file(const std::filesystem::path& path, const IntrinsicsResult& result, const std::string& camera_name) {
   detail::write_text_file(path, camera_info_yaml(result, camera_name), "camera_info file");
 }
 
@@ -69,8 +67,7 @@ CameraIntrinsics parse_camera_info(const std::string& text, const std::string& s
   k.height_px = top.integer("image_height");
   const std::vector<double> K = read_matrix(top, "camera_matrix", 3, 3);
   if (K[1] != 0.0 || K[3] != 0.0 || K[6] != 0.0 || K[7] != 0.0 || K[8] != 1.0) {
-    throw std::runtime_error(top.name("camera_matrix") +
-                             " must be [fx 0 cx; 0 fy cy; 0 0 1] (no skew, last row 0 0 1)");
+    throw std::runtime_error(top.name("camera_matrix") + " must be [fx 0 cx; 0 fy cy; 0 0 1] (no skew, last row 0 0 1)");
   }
   k.fx_px = K[0];
   k.cx_px = K[2];

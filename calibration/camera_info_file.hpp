@@ -20,8 +20,7 @@ namespace dynzone::calibration {
 std::string camera_info_yaml(const IntrinsicsResult& result, const std::string& camera_name = "camera");
 
 /// Writes camera_info_yaml() to `path`; throws naming the file when it cannot be written.
-void write_camera_info_file(const std::filesystem::path& path, const IntrinsicsResult& result,
-                            const std::string& camera_name = "camera");
+void write_camera_info_file(const std::filesystem::path& path, const IntrinsicsResult& result, const std::string& camera_name = "camera");
 
 /// Parses camera_info YAML text. Strict: unknown keys, a missing key, a camera matrix that is not
 /// [fx 0 cx; 0 fy cy; 0 0 1], a distortion model other than plumb_bob (5 coefficients) or invalid

@@ -27,16 +27,21 @@ void CameraIntrinsics::validate(const std::string& source) const {
     msg << source << ": " << field << " = " << value << " " << rule;
     throw std::invalid_argument(msg.str());
   };
-  if (width_px <= 0 || width_px > kMaxImageSide_px) fail("image_width", width_px, "must lie in [1, " + std::to_string(kMaxImageSide_px) + "]");
-  if (height_px <= 0 || height_px > kMaxImageSide_px) fail("image_height", height_px, "must lie in [1, " + std::to_string(kMaxImageSide_px) + "]");
+  if (width_px <= 0 || width_px > kMaxImageSide_px)
+    fail("image_width", width_px, "must lie in [1, " + std::to_string(kMaxImageSide_px) + "]");
+  if (height_px <= 0 || height_px > kMaxImageSide_px)
+    fail("image_height", height_px, "must lie in [1, " + std::to_string(kMaxImageSide_px) + "]");
   const double f_max_px = kMaxFocalLengthPerSide * std::max(width_px, height_px);
-  if (!(std::isfinite(fx_px) && fx_px > 0.0 && fx_px <= f_max_px)) fail("fx", fx_px, "must lie in (0, " + std::to_string(f_max_px) + "] px");
-  if (!(std::isfinite(fy_px) && fy_px > 0.0 && fy_px <= f_max_px)) fail("fy", fy_px, "must lie in (0, " + std::to_string(f_max_px) + "] px");
+  if (!(std::isfinite(fx_px) && fx_px > 0.0 && fx_px <= f_max_px))
+    fail("fx", fx_px, "must lie in (0, " + std::to_string(f_max_px) + "] px");
+  if (!(std::isfinite(fy_px) && fy_px > 0.0 && fy_px <= f_max_px))
+    fail("fy", fy_px, "must lie in (0, " + std::to_string(f_max_px) + "] px");
   if (!(std::isfinite(cx_px) && cx_px >= 0.0 && cx_px <= width_px)) fail("cx", cx_px, "must lie inside the image width");
   if (!(std::isfinite(cy_px) && cy_px >= 0.0 && cy_px <= height_px)) fail("cy", cy_px, "must lie inside the image height");
   for (int i = 0; i < 5; ++i) {
     if (!(std::isfinite(distortion[i]) && std::abs(distortion[i]) <= kMaxDistortion))
-      fail("distortion_coefficients[" + std::to_string(i) + "]", distortion[i], "must be finite and within +-" + std::to_string(kMaxDistortion));
+      fail("distortion_coefficients[" + std::to_string(i) + "]", distortion[i],
+           "must be finite and within +-" + std::to_string(kMaxDistortion));
   }
 }
 

@@ -21,8 +21,8 @@ inline constexpr double kMaxDistortion = 1000.0;
 
 /// Intrinsics of one camera at one image size. A value type; cheap to copy; thread-safe to read.
 struct CameraIntrinsics {
-  int width_px = 0;   ///< Image width the intrinsics belong to.
-  int height_px = 0;  ///< Image height the intrinsics belong to.
+  int width_px = 0;    ///< Image width the intrinsics belong to.
+  int height_px = 0;   ///< Image height the intrinsics belong to.
   double fx_px = 0.0;  ///< Focal length along x, in pixels.
   double fy_px = 0.0;  ///< Focal length along y, in pixels.
   double cx_px = 0.0;  ///< Principal point x, in pixels.

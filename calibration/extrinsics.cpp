@@ -73,11 +73,16 @@ Mean mean_pose(const std::vector<Eigen::Isometry3d>& poses) {
 
 cv::HandEyeCalibrationMethod cv_method(HandEyeMethod method) {
   switch (method) {
-    case HandEyeMethod::kTsai: return cv::CALIB_HAND_EYE_TSAI;
-    case HandEyeMethod::kPark: return cv::CALIB_HAND_EYE_PARK;
-    case HandEyeMethod::kHoraud: return cv::CALIB_HAND_EYE_HORAUD;
-    case HandEyeMethod::kAndreff: return cv::CALIB_HAND_EYE_ANDREFF;
-    case HandEyeMethod::kDaniilidis: return cv::CALIB_HAND_EYE_DANIILIDIS;
+    case HandEyeMethod::kTsai:
+      return cv::CALIB_HAND_EYE_TSAI;
+    case HandEyeMethod::kPark:
+      return cv::CALIB_HAND_EYE_PARK;
+    case HandEyeMethod::kHoraud:
+      return cv::CALIB_HAND_EYE_HORAUD;
+    case HandEyeMethod::kAndreff:
+      return cv::CALIB_HAND_EYE_ANDREFF;
+    case HandEyeMethod::kDaniilidis:
+      return cv::CALIB_HAND_EYE_DANIILIDIS;
   }
   return cv::CALIB_HAND_EYE_TSAI;
 }
@@ -104,8 +109,8 @@ std::string skipped_list(const std::vector<SkippedView>& skipped) {
 }
 
 // Adds the reprojection residuals of `observation` through X_CameraBoard to r, starting at `offset`.
-void reprojection_residuals(const BoardObservation& observation, const CameraIntrinsics& intrinsics,
-                            const Eigen::Isometry3d& X_CameraBoard, Eigen::VectorXd& r, int& offset) {
+void reprojection_residuals(const BoardObservation& observation, const CameraIntrinsics& intrinsics, const Eigen::Isometry3d& X_CameraBoard,
+                            Eigen::VectorXd& r, int& offset) {
   for (std::size_t k = 0; k < observation.points_Board.size(); ++k) {
     const Eigen::Vector3d p_Camera = X_CameraBoard * observation.points_Board[k];
     const Eigen::Vector2d e = p_Camera.z() > 0.0 ? Eigen::Vector2d(intrinsics.project_px(p_Camera) - observation.points_px[k])
@@ -177,17 +182,17 @@ PoseUncertainty uncertainty_of(const std::vector<const ExtrinsicsView*>& used, c
 }
 
 std::vector<ViewResidual> view_residuals(const std::vector<const ExtrinsicsView*>& used, const std::vector<Eigen::Isometry3d>& A,
-                                         const std::vector<Eigen::Isometry3d>& X_CameraBoard,
-                                         const CameraIntrinsics& intrinsics, const Refinement& solution) {
+                                         const std::vector<Eigen::Isometry3d>& X_CameraBoard, const CameraIntrinsics& intrinsics,
+                                         const Refinement& solution) {
   std::vector<ViewResidual> residuals;
   for (std::size_t i = 0; i < used.size(); ++i) {
     // This view's own estimate of the anchored board pose, against the solution's.
     const Eigen::Isometry3d X_AnchorBoard_view = A[i].inverse() * solution.X_BaseCamera * X_CameraBoard[i];
-    residuals.push_back({used[i]->name,
-                         reprojection_rms_px(used[i]->observation, intrinsics,
-                                             solution.X_BaseCamera.inverse() * A[i] * solution.X_AnchorBoard),
-                         (X_AnchorBoard_view.translation() - solution.X_AnchorBoard.translation()).norm(),
-                         rotation_angle_between_rad(X_AnchorBoard_view.linear(), solution.X_AnchorBoard.linear())});
+    residuals.push_back(
+        {used[i]->name,
+         reprojection_rms_px(used[i]->observation, intrinsics, solution.X_BaseCamera.inverse() * A[i] * solution.X_AnchorBoard),
+         (X_AnchorBoard_view.translation() - solution.X_AnchorBoard.translation()).norm(),
+         rotation_angle_between_rad(X_AnchorBoard_view.linear(), solution.X_AnchorBoard.linear())});
   }
   return residuals;
 }
@@ -196,11 +201,16 @@ std::vector<ViewResidual> view_residuals(const std::vector<const ExtrinsicsView*
 
 std::string to_string(HandEyeMethod method) {
   switch (method) {
-    case HandEyeMethod::kTsai: return "tsai";
-    case HandEyeMethod::kPark: return "park";
-    case HandEyeMethod::kHoraud: return "horaud";
-    case HandEyeMethod::kAndreff: return "andreff";
-    case HandEyeMethod::kDaniilidis: return "daniilidis";
+    case HandEyeMethod::kTsai:
+      return "tsai";
+    case HandEyeMethod::kPark:
+      return "park";
+    case HandEyeMethod::kHoraud:
+      return "horaud";
+    case HandEyeMethod::kAndreff:
+      return "andreff";
+    case HandEyeMethod::kDaniilidis:
+      return "daniilidis";
   }
   return "tsai";
 }
@@ -276,9 +286,9 @@ ExtrinsicsResult calibrate_from_known_target(const std::vector<ExtrinsicsView>& 
   const double lever_m = (solution.X_BaseCamera.translation() - params.X_BaseBoard.translation()).norm();
   // A misplaced target moves the whole solution with it: its rotation error swings the camera about the target.
   result.uncertainty.sigma_rotation_rad = std::hypot(fit.sigma_rotation_rad, params.target_sigma_rotation_rad);
-  result.uncertainty.sigma_translation_m = std::sqrt(fit.sigma_translation_m * fit.sigma_translation_m +
-                                                     params.target_sigma_translation_m * params.target_sigma_translation_m +
-                                                     std::pow(params.target_sigma_rotation_rad * lever_m, 2));
+  result.uncertainty.sigma_translation_m =
+      std::sqrt(fit.sigma_translation_m * fit.sigma_translation_m + params.target_sigma_translation_m * params.target_sigma_translation_m +
+                std::pow(params.target_sigma_rotation_rad * lever_m, 2));
   result.views = view_residuals(used, identity, X_CameraBoard, intrinsics, solution);
   return result;
 }
@@ -289,24 +299,23 @@ ExtrinsicsResult calibrate_eye_to_hand(const std::vector<ExtrinsicsView>& views,
   ExtrinsicsResult result;
   const std::vector<const ExtrinsicsView*> used = usable_views(views, result.skipped);
   if (static_cast<int>(used.size()) < params.min_views) {
-    throw std::runtime_error("hand-eye: the board was found in " + std::to_string(used.size()) + " of " +
-                             std::to_string(views.size()) + " views; need at least " + std::to_string(params.min_views) +
+    throw std::runtime_error("hand-eye: the board was found in " + std::to_string(used.size()) + " of " + std::to_string(views.size()) +
+                             " views; need at least " + std::to_string(params.min_views) +
                              (result.skipped.empty() ? "" : ". Skipped:" + skipped_list(result.skipped)));
   }
   std::vector<Eigen::Isometry3d> X_BaseFlange;
   for (const auto* view : used) X_BaseFlange.push_back(view->X_BaseFlange);
   result.diversity = pose_diversity(X_BaseFlange, params.min_pair_rotation_rad);
   if (result.diversity.max_relative_rotation_rad <= params.min_pair_rotation_rad) {
-    throw std::runtime_error("hand-eye: degenerate robot poses: the flange barely rotates between the " +
-                             std::to_string(used.size()) + " views (largest relative rotation " +
-                             fixed(to_deg(result.diversity.max_relative_rotation_rad), 2) +
+    throw std::runtime_error("hand-eye: degenerate robot poses: the flange barely rotates between the " + std::to_string(used.size()) +
+                             " views (largest relative rotation " + fixed(to_deg(result.diversity.max_relative_rotation_rad), 2) +
                              " deg); rotate it about at least two different axes");
   }
   if (result.diversity.axis_spread_rad < params.min_axis_spread_rad) {
     const Eigen::Vector3d a = result.diversity.least_rotated_axis_Flange;
     throw std::runtime_error("hand-eye: degenerate robot poses: all rotations between the " + std::to_string(used.size()) +
-                             " views are about one axis (axis spread " + fixed(to_deg(result.diversity.axis_spread_rad), 2) +
-                             " deg < " + fixed(to_deg(params.min_axis_spread_rad), 2) +
+                             " views are about one axis (axis spread " + fixed(to_deg(result.diversity.axis_spread_rad), 2) + " deg < " +
+                             fixed(to_deg(params.min_axis_spread_rad), 2) +
                              " deg); add views rotated about another axis, e.g. the flange axis (" + fixed(a.x(), 2) + ", " +
                              fixed(a.y(), 2) + ", " + fixed(a.z(), 2) + ")");
   }
@@ -317,8 +326,8 @@ ExtrinsicsResult calibrate_eye_to_hand(const std::vector<ExtrinsicsView>& views,
     X_CameraBoard.push_back(estimate_board_pose(view->observation, intrinsics).X_CameraTarget);
     const Eigen::Isometry3d X_FlangeBase = view->X_BaseFlange.inverse();
     R_flange_base.push_back(cv::Mat(detail::rotation_to_cv(X_FlangeBase.linear())).clone());
-    t_flange_base.push_back((cv::Mat_<double>(3, 1) << X_FlangeBase.translation().x(), X_FlangeBase.translation().y(),
-                             X_FlangeBase.translation().z()));
+    t_flange_base.push_back(
+        (cv::Mat_<double>(3, 1) << X_FlangeBase.translation().x(), X_FlangeBase.translation().y(), X_FlangeBase.translation().z()));
     const Eigen::Isometry3d& X = X_CameraBoard.back();
     R_camera_board.push_back(cv::Mat(detail::rotation_to_cv(X.linear())).clone());
     t_camera_board.push_back((cv::Mat_<double>(3, 1) << X.translation().x(), X.translation().y(), X.translation().z()));
@@ -356,13 +365,11 @@ ExtrinsicsResult calibrate_eye_to_hand(const std::vector<ExtrinsicsView>& views,
     if (params.initial_method && estimate.method != *params.initial_method) continue;
     starts.push_back(&estimate);
   }
-  std::sort(starts.begin(), starts.end(), [](const HandEyeEstimate* a, const HandEyeEstimate* b) {
-    return a->loop_translation_rms_m < b->loop_translation_rms_m;
-  });
+  std::sort(starts.begin(), starts.end(),
+            [](const HandEyeEstimate* a, const HandEyeEstimate* b) { return a->loop_translation_rms_m < b->loop_translation_rms_m; });
   std::optional<Refinement> best;
   for (const HandEyeEstimate* estimate : starts) {
-    Refinement r = refine(used, X_BaseFlange, intrinsics, estimate->X_BaseCamera,
-                          mean_pose(flange_boards(estimate->X_BaseCamera)).X, true);
+    Refinement r = refine(used, X_BaseFlange, intrinsics, estimate->X_BaseCamera, mean_pose(flange_boards(estimate->X_BaseCamera)).X, true);
     if (!best || r.summary.rms < best->summary.rms * (1.0 - 1e-6)) {
       best = std::move(r);
       result.initial_method = estimate->method;
@@ -387,11 +394,10 @@ ExtrinsicsResult calibrate_eye_to_hand(const std::vector<ExtrinsicsView>& views,
   result.uncertainty = uncertainty_of(used, X_BaseFlange, intrinsics, *best, true);
   for (const auto& estimate : result.methods) {
     if (!std::isfinite(estimate.loop_translation_rms_m)) continue;
-    result.method_spread_translation_m = std::max(result.method_spread_translation_m,
-                                                  (estimate.X_BaseCamera.translation() - result.X_BaseCamera.translation()).norm());
-    result.method_spread_rotation_rad =
-        std::max(result.method_spread_rotation_rad,
-                 rotation_angle_between_rad(estimate.X_BaseCamera.linear(), result.X_BaseCamera.linear()));
+    result.method_spread_translation_m =
+        std::max(result.method_spread_translation_m, (estimate.X_BaseCamera.translation() - result.X_BaseCamera.translation()).norm());
+    result.method_spread_rotation_rad = std::max(result.method_spread_rotation_rad,
+                                                 rotation_angle_between_rad(estimate.X_BaseCamera.linear(), result.X_BaseCamera.linear()));
   }
   return result;
 }

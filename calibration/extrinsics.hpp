@@ -57,9 +57,8 @@ struct ViewResidual {
 
 /// The five cv::calibrateHandEye methods.
 enum class HandEyeMethod { kTsai, kPark, kHoraud, kAndreff, kDaniilidis };
-inline constexpr std::array<HandEyeMethod, 5> kHandEyeMethods = {HandEyeMethod::kTsai, HandEyeMethod::kPark,
-                                                                 HandEyeMethod::kHoraud, HandEyeMethod::kAndreff,
-                                                                 HandEyeMethod::kDaniilidis};
+inline constexpr std::array<HandEyeMethod, 5> kHandEyeMethods = {HandEyeMethod::kTsai, HandEyeMethod::kPark, HandEyeMethod::kHoraud,
+                                                                 HandEyeMethod::kAndreff, HandEyeMethod::kDaniilidis};
 /// "tsai", "park", "horaud", "andreff", "daniilidis".
 std::string to_string(HandEyeMethod method);
 /// Inverse of to_string(); throws std::invalid_argument listing the names.
@@ -88,19 +87,19 @@ struct PoseDiversity {
 PoseDiversity pose_diversity(const std::vector<Eigen::Isometry3d>& X_BaseFlange, double min_pair_rotation_rad);
 
 struct HandEyeParams {
-  int min_views = 3;                       ///< Views with the board found; >= 3 (two motions).
-  double min_pair_rotation_rad = 0.035;    ///< 2°: smaller relative rotations carry no axis information.
-  double min_axis_spread_rad = 0.087;      ///< 5°: below this the views are degenerate (one rotation axis).
+  int min_views = 3;                     ///< Views with the board found; >= 3 (two motions).
+  double min_pair_rotation_rad = 0.035;  ///< 2°: smaller relative rotations carry no axis information.
+  double min_axis_spread_rad = 0.087;    ///< 5°: below this the views are degenerate (one rotation axis).
   /// Refine only from this closed-form method's answer; empty = from all five, keep the best.
   std::optional<HandEyeMethod> initial_method;
-  double max_reprojection_rms_px = 2.0;    ///< A refined solution worse than this is rejected.
+  double max_reprojection_rms_px = 2.0;  ///< A refined solution worse than this is rejected.
   void validate() const;
 };
 
 struct KnownTargetParams {
   Eigen::Isometry3d X_BaseBoard = Eigen::Isometry3d::Identity();  ///< Measured pose of the board in the base.
-  double target_sigma_translation_m = 0.002;  ///< One-sigma error of that measurement's position (3D RMS).
-  double target_sigma_rotation_rad = 0.0087;  ///< One-sigma error of its orientation (0.5°).
+  double target_sigma_translation_m = 0.002;                      ///< One-sigma error of that measurement's position (3D RMS).
+  double target_sigma_rotation_rad = 0.0087;                      ///< One-sigma error of its orientation (0.5°).
   void validate() const;
 };
 
@@ -110,9 +109,9 @@ struct ExtrinsicsResult {
   /// Hand-eye: the solved board pose on the flange. Known target: X_BaseBoard as given.
   Eigen::Isometry3d X_AnchorBoard = Eigen::Isometry3d::Identity();
   PoseUncertainty uncertainty;
-  double reprojection_rms_px = 0.0;   ///< Over all corners of all used views, after refinement.
-  std::vector<ViewResidual> views;    ///< Used views, in input order.
-  std::vector<SkippedView> skipped;   ///< Views without enough board corners.
+  double reprojection_rms_px = 0.0;  ///< Over all corners of all used views, after refinement.
+  std::vector<ViewResidual> views;   ///< Used views, in input order.
+  std::vector<SkippedView> skipped;  ///< Views without enough board corners.
   /// Hand-eye only: every method's closed-form answer, and their largest distance from the refined
   /// X_BaseCamera (translation, rotation): the "spread" that shows how well the data pin the pose.
   std::vector<HandEyeEstimate> methods;

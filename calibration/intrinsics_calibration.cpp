@@ -30,12 +30,12 @@ BoardObservation find_chessboard(const GrayImage& image, const ChessboardSpec& b
   return obs;
 }
 
-BoardObservation find_tag_board(const GrayImage& image, const TagBoard& board, const TagDetector& detector,
-                                int min_tags, std::string& why_not) {
+BoardObservation find_tag_board(const GrayImage& image, const TagBoard& board, const TagDetector& detector, int min_tags,
+                                std::string& why_not) {
   BoardObservation obs = observe_tag_board(board, detector.detect(image));
   if (obs.tags_found < min_tags) {
-    why_not = "only " + std::to_string(obs.tags_found) + " of " + std::to_string(board.tags.size()) +
-              " board tags found (need " + std::to_string(min_tags) + ")";
+    why_not = "only " + std::to_string(obs.tags_found) + " of " + std::to_string(board.tags.size()) + " board tags found (need " +
+              std::to_string(min_tags) + ")";
     if (obs.duplicate_ids > 0) why_not += ", " + std::to_string(obs.duplicate_ids) + " ids seen twice";
     return {};
   }
@@ -52,8 +52,7 @@ void IntrinsicsParams::validate() const {
   detector.validate();
 }
 
-IntrinsicsResult calibrate_intrinsics(const std::vector<NamedImage>& views, const BoardSpec& board,
-                                      const IntrinsicsParams& params) {
+IntrinsicsResult calibrate_intrinsics(const std::vector<NamedImage>& views, const BoardSpec& board, const IntrinsicsParams& params) {
   params.validate();
   if (views.empty()) throw std::runtime_error("intrinsics: no views given");
   std::unique_ptr<TagDetector> detector;
@@ -77,10 +76,9 @@ IntrinsicsResult calibrate_intrinsics(const std::vector<NamedImage>& views, cons
                                "; all views must come from the same camera mode");
     }
     std::string why_not;
-    const BoardObservation obs =
-        std::holds_alternative<ChessboardSpec>(board)
-            ? find_chessboard(view.image, std::get<ChessboardSpec>(board), why_not)
-            : find_tag_board(view.image, std::get<TagBoard>(board), *detector, params.min_tags_per_view, why_not);
+    const BoardObservation obs = std::holds_alternative<ChessboardSpec>(board)
+                                     ? find_chessboard(view.image, std::get<ChessboardSpec>(board), why_not)
+                                     : find_tag_board(view.image, std::get<TagBoard>(board), *detector, params.min_tags_per_view, why_not);
     if (obs.points_px.empty()) {
       result.skipped.push_back({view.name, why_not});
       continue;
@@ -113,9 +111,8 @@ IntrinsicsResult calibrate_intrinsics(const std::vector<NamedImage>& views, cons
   std::vector<cv::Mat> rvecs, tvecs;
   cv::Mat sigma_intrinsics, sigma_extrinsics, per_view;
   const cv::Size size(first.width_px, first.height_px);
-  result.rms_px = cv::calibrateCamera(object_points, image_points, size, K, dist, rvecs, tvecs, sigma_intrinsics,
-                                      sigma_extrinsics, per_view, flags,
-                                      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 30, DBL_EPSILON));
+  result.rms_px = cv::calibrateCamera(object_points, image_points, size, K, dist, rvecs, tvecs, sigma_intrinsics, sigma_extrinsics,
+                                      per_view, flags, cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 30, DBL_EPSILON));
 
   CameraIntrinsics& intr = result.intrinsics;
   intr.width_px = size.width;
@@ -127,8 +124,7 @@ IntrinsicsResult calibrate_intrinsics(const std::vector<NamedImage>& views, cons
   for (int i = 0; i < 5; ++i) intr.distortion[i] = dist.at<double>(0, i);
   for (int i = 0; i < 4; ++i) result.sigma_fx_fy_cx_cy_px[i] = sigma_intrinsics.at<double>(i, 0);
   for (std::size_t v = 0; v < used_names.size(); ++v) {
-    result.views.push_back({used_names[v], per_view.at<double>(static_cast<int>(v), 0),
-                            static_cast<int>(image_points[v].size())});
+    result.views.push_back({used_names[v], per_view.at<double>(static_cast<int>(v), 0), static_cast<int>(image_points[v].size())});
   }
   intr.validate("intrinsics calibration result");
   return result;

@@ -48,19 +48,18 @@ struct ViewError {
 
 struct IntrinsicsResult {
   CameraIntrinsics intrinsics;
-  double rms_px = 0.0;                ///< RMS reprojection error over all used points (calibrateCamera's return).
+  double rms_px = 0.0;  ///< RMS reprojection error over all used points (calibrateCamera's return).
   /// One-sigma standard deviations of fx, fy, cx, cy (pixels) from calibrateCamera's covariance.
   Eigen::Vector4d sigma_fx_fy_cx_cy_px = Eigen::Vector4d::Zero();
-  std::vector<ViewError> views;       ///< Used views, in input order.
-  std::vector<SkippedView> skipped;   ///< Views where the board was not found, with the reason.
-  std::string board;                  ///< describe(board).
+  std::vector<ViewError> views;      ///< Used views, in input order.
+  std::vector<SkippedView> skipped;  ///< Views where the board was not found, with the reason.
+  std::string board;                 ///< describe(board).
 };
 
 /// Calibrates from the views. Chessboard corners: cv::findChessboardCorners, then cornerSubPix with
-/// an 11x11 window (as OpenCV's calibration sample). Tag grids: every board tag found, 4 corners each. Throws std::runtime_error when a view's size differs from the first
-/// view's (naming both), or when fewer than params.min_views views contain the board (naming the
-/// skipped views and why).
-IntrinsicsResult calibrate_intrinsics(const std::vector<NamedImage>& views, const BoardSpec& board,
-                                      const IntrinsicsParams& params);
+/// an 11x11 window (as OpenCV's calibration sample). Tag grids: every board tag found, 4 corners each. Throws std::runtime_error when a
+/// view's size differs from the first view's (naming both), or when fewer than params.min_views views contain the board (naming the skipped
+/// views and why).
+IntrinsicsResult calibrate_intrinsics(const std::vector<NamedImage>& views, const BoardSpec& board, const IntrinsicsParams& params);
 
 }  // namespace dynzone::calibration

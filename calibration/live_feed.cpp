@@ -61,13 +61,17 @@ struct LiveFeed::Impl {
 
   static void status_callback(const lcm_recv_buf_t* buffer, const char* channel, void* self) {
     auto* impl = static_cast<Impl*>(self);
-    if (const auto bytes = perception::lcm_message_bytes(buffer->data, buffer->data_size)) impl->on_status(*bytes, channel);
-    else impl->on_malformed(channel, buffer->data_size);
+    if (const auto bytes = perception::lcm_message_bytes(buffer->data, buffer->data_size))
+      impl->on_status(*bytes, channel);
+    else
+      impl->on_malformed(channel, buffer->data_size);
   }
   static void image_callback(const lcm_recv_buf_t* buffer, const char* channel, void* self) {
     auto* impl = static_cast<Impl*>(self);
-    if (const auto bytes = perception::lcm_message_bytes(buffer->data, buffer->data_size)) impl->on_image(*bytes);
-    else impl->on_malformed(channel, buffer->data_size);
+    if (const auto bytes = perception::lcm_message_bytes(buffer->data, buffer->data_size))
+      impl->on_image(*bytes);
+    else
+      impl->on_malformed(channel, buffer->data_size);
   }
 
   void on_malformed(const std::string& channel, std::uint32_t data_size) {

@@ -52,10 +52,11 @@ struct LiveFeedParams {
 
 /// The newest state of the feed.
 struct LiveSnapshot {
-  std::int64_t states = 0;           ///< States received (all, decoded or not).
-  std::int64_t images = 0;           ///< Images received.
-  std::int64_t bad_messages = 0;     ///< Messages on either channel that failed the checked decode, or malformed datagrams of impossible size (perception/lcm_datagram.hpp).
-  std::string last_problem;          ///< The reason of the last of those, with its channel.
+  std::int64_t states = 0;        ///< States received (all, decoded or not).
+  std::int64_t images = 0;        ///< Images received.
+  std::int64_t bad_messages = 0;  ///< Messages on either channel that failed the checked decode, or malformed datagrams of impossible size
+                                  ///< (perception/lcm_datagram.hpp).
+  std::string last_problem;       ///< The reason of the last of those, with its channel.
   bool has_state = false;
   std::int64_t state_utime_us = 0;   ///< utime of the newest state.
   Eigen::VectorXd q_rad;             ///< Its joint positions …

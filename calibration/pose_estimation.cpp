@@ -112,8 +112,7 @@ TagPoseMethod parse_tag_pose_method(const std::string& text) {
   throw std::invalid_argument("pose method '" + text + "' is unknown; use apriltag or ippe");
 }
 
-TargetPose estimate_tag_pose(const TagDetection& detection, const CameraIntrinsics& intrinsics, double tag_size_m,
-                             TagPoseMethod method) {
+TargetPose estimate_tag_pose(const TagDetection& detection, const CameraIntrinsics& intrinsics, double tag_size_m, TagPoseMethod method) {
   if (!(tag_size_m > 0.0)) throw std::invalid_argument("tag_size_m = " + std::to_string(tag_size_m) + " must be > 0");
   TargetPose pose = method == TagPoseMethod::kAprilTag ? apriltag_pose(detection, intrinsics, tag_size_m)
                                                        : ippe_square_pose(detection, intrinsics, tag_size_m);

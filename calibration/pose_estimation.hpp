@@ -37,8 +37,7 @@ struct TargetPose {
 };
 
 /// Pose of one tag whose black square has edge `tag_size_m`.
-TargetPose estimate_tag_pose(const TagDetection& detection, const CameraIntrinsics& intrinsics, double tag_size_m,
-                             TagPoseMethod method);
+TargetPose estimate_tag_pose(const TagDetection& detection, const CameraIntrinsics& intrinsics, double tag_size_m, TagPoseMethod method);
 
 /// Pose of a board from all its observed corners: IPPE on the board plane, then Levenberg–Marquardt
 /// on the reprojection error (cv::solvePnPRefineLM). Throws std::invalid_argument when the
@@ -46,7 +45,6 @@ TargetPose estimate_tag_pose(const TagDetection& detection, const CameraIntrinsi
 TargetPose estimate_board_pose(const BoardObservation& observation, const CameraIntrinsics& intrinsics);
 
 /// RMS reprojection error, pixels, of `observation` under pose X_CameraBoard.
-double reprojection_rms_px(const BoardObservation& observation, const CameraIntrinsics& intrinsics,
-                           const Eigen::Isometry3d& X_CameraBoard);
+double reprojection_rms_px(const BoardObservation& observation, const CameraIntrinsics& intrinsics, const Eigen::Isometry3d& X_CameraBoard);
 
 }  // namespace dynzone::calibration

@@ -106,8 +106,8 @@ RobotLogViews read_robot_log(std::span<const std::uint8_t> log, const std::strin
   }
   const perception::LogReadStats& stats = reader.stats();
   if (stats.resyncs > 0) {
-    throw std::runtime_error(where + " is corrupt: " + stats.first_problem + " (" + std::to_string(stats.resyncs) +
-                             " bad headers, " + std::to_string(stats.bytes_skipped) + " bytes skipped)");
+    throw std::runtime_error(where + " is corrupt: " + stats.first_problem + " (" + std::to_string(stats.resyncs) + " bad headers, " +
+                             std::to_string(stats.bytes_skipped) + " bytes skipped)");
   }
   RobotLogViews out;
   if (stats.truncated_tail) out.note = "the log ends inside an event (recorder stopped mid-write); that event is ignored";
@@ -118,8 +118,8 @@ RobotLogViews read_robot_log(std::span<const std::uint8_t> log, const std::strin
                              "); set --image-channel");
   }
   if (states.empty()) {
-    throw std::runtime_error(where + " has no robot state on channel '" + params.status_channel + "' (" +
-                             channel_list(channels) + "); set --status-channel");
+    throw std::runtime_error(where + " has no robot state on channel '" + params.status_channel + "' (" + channel_list(channels) +
+                             "); set --status-channel");
   }
 
   std::stable_sort(states.begin(), states.end(), [](const auto& a, const auto& b) { return a.utime_us < b.utime_us; });
@@ -150,15 +150,13 @@ RobotLogViews read_robot_log(std::span<const std::uint8_t> log, const std::strin
       double nearest_s = INFINITY;
       if (after != states.end()) nearest_s = 1e-6 * static_cast<double>(after->utime_us - image.utime_us);
       if (after != states.begin()) nearest_s = std::min(nearest_s, 1e-6 * static_cast<double>(image.utime_us - std::prev(after)->utime_us));
-      out.skipped.push_back({name, "no robot state within " + seconds(1e3 * params.max_time_offset_s, 0) +
-                                       " ms of the image (nearest " + seconds(nearest_s) + " s away; image utime " +
-                                       std::to_string(image.utime_us) + " us, states " + std::to_string(states.front().utime_us) +
-                                       ".." + std::to_string(states.back().utime_us) + " us)"});
+      out.skipped.push_back({name, "no robot state within " + seconds(1e3 * params.max_time_offset_s, 0) + " ms of the image (nearest " +
+                                       seconds(nearest_s) + " s away; image utime " + std::to_string(image.utime_us) + " us, states " +
+                                       std::to_string(states.front().utime_us) + ".." + std::to_string(states.back().utime_us) + " us)"});
       continue;
     }
-    const auto fastest = std::max_element(lo, hi, [](const auto& a, const auto& b) {
-      return a.max_joint_speed_radps < b.max_joint_speed_radps;
-    });
+    const auto fastest =
+        std::max_element(lo, hi, [](const auto& a, const auto& b) { return a.max_joint_speed_radps < b.max_joint_speed_radps; });
     if (fastest->max_joint_speed_radps >= params.max_joint_speed_radps) {
       out.skipped.push_back({name, "robot moving: |qd| = " + seconds(fastest->max_joint_speed_radps, 4) + " rad/s at joint " +
                                        std::to_string(fastest->fastest_joint + 1) + " (at rest below " +
@@ -197,8 +195,7 @@ RobotLogViews read_robot_log(std::span<const std::uint8_t> log, const std::strin
   return out;
 }
 
-RobotLogViews read_robot_log_file(const std::filesystem::path& path, const RobotLogParams& params,
-                                  const FlangeKinematics& kinematics) {
+RobotLogViews read_robot_log_file(const std::filesystem::path& path, const RobotLogParams& params, const FlangeKinematics& kinematics) {
   // Mapped, not read: a session with a 30 Hz raw camera is gigabytes, and only one image per rest
   // period is ever decoded.
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);

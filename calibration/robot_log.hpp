@@ -54,8 +54,8 @@ FlangeKinematics load_flange_kinematics(const std::filesystem::path& urdf_path, 
 struct RobotLogParams {
   std::string status_channel = "PANDA_STATUS";  ///< drake.lcmt_panda_status messages. [--status-channel]
   std::string image_channel = "CAMERA";         ///< bot_core.image_t messages. [--image-channel]
-  double max_time_offset_s = 0.020;  ///< A state this close to the image must exist; all within it must be at rest.
-  double max_joint_speed_radps = 0.02;  ///< "At rest": max_i |qd_i| below this (the driver's qd noise is ~1e-3).
+  double max_time_offset_s = 0.020;             ///< A state this close to the image must exist; all within it must be at rest.
+  double max_joint_speed_radps = 0.02;          ///< "At rest": max_i |qd_i| below this (the driver's qd noise is ~1e-3).
 
   /// Throws std::invalid_argument naming the field: an empty channel, a non-positive tolerance.
   void validate() const;
@@ -63,23 +63,23 @@ struct RobotLogParams {
 
 /// One usable image with the robot pose at which it was taken.
 struct RobotLogView {
-  std::string name;                ///< "event N (t T s)", T from the log's first event; used in reports.
-  std::int64_t event_number = 0;   ///< The image's event number in the log.
-  std::int64_t utime_us = 0;       ///< The image's utime.
+  std::string name;               ///< "event N (t T s)", T from the log's first event; used in reports.
+  std::int64_t event_number = 0;  ///< The image's event number in the log.
+  std::int64_t utime_us = 0;      ///< The image's utime.
   GrayImage image;
-  Eigen::VectorXd q_rad;           ///< The paired joint positions.
+  Eigen::VectorXd q_rad;  ///< The paired joint positions.
   Eigen::Isometry3d X_BaseFlange = Eigen::Isometry3d::Identity();
-  double time_offset_s = 0.0;      ///< |image utime - paired state utime|.
+  double time_offset_s = 0.0;  ///< |image utime - paired state utime|.
 };
 
 /// What a log gave.
 struct RobotLogViews {
-  std::vector<RobotLogView> views;    ///< One per rest period with an image, in time order.
-  std::vector<SkippedView> skipped;   ///< Images that could not be paired, with the reason.
-  int image_events = 0;               ///< Images on the image channel.
-  int status_events = 0;              ///< States on the status channel.
-  int same_pose_images = 0;           ///< Earlier images of a rest period that has a later one (not used).
-  std::string note;                   ///< E.g. a truncated tail; empty when nothing to say.
+  std::vector<RobotLogView> views;   ///< One per rest period with an image, in time order.
+  std::vector<SkippedView> skipped;  ///< Images that could not be paired, with the reason.
+  int image_events = 0;              ///< Images on the image channel.
+  int status_events = 0;             ///< States on the status channel.
+  int same_pose_images = 0;          ///< Earlier images of a rest period that has a later one (not used).
+  std::string note;                  ///< E.g. a truncated tail; empty when nothing to say.
 };
 
 /// Reads a session from log bytes; `source` names the log in errors and view names.
@@ -87,7 +87,6 @@ RobotLogViews read_robot_log(std::span<const std::uint8_t> log, const std::strin
                              const FlangeKinematics& kinematics);
 /// Maps the file (read-only, so a multi-gigabyte session is not copied into memory), then
 /// read_robot_log(); throws naming the file when it cannot be opened or mapped.
-RobotLogViews read_robot_log_file(const std::filesystem::path& path, const RobotLogParams& params,
-                                  const FlangeKinematics& kinematics);
+RobotLogViews read_robot_log_file(const std::filesystem::path& path, const RobotLogParams& params, const FlangeKinematics& kinematics);
 
 }  // namespace dynzone::calibration

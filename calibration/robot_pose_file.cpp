@@ -59,8 +59,8 @@ Eigen::Isometry3d parse_pose(const std::vector<std::string>& fields, const std::
   if (v.size() == 7) {
     const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
     if (std::abs(q.norm() - 1.0) > kQuaternionNormTolerance) {
-      throw std::invalid_argument(what + ": quaternion (qw qx qy qz) = (" + fields[3] + " " + fields[4] + " " + fields[5] +
-                                  " " + fields[6] + ") has norm " + number_text(q.norm()) + "; expected a unit quaternion");
+      throw std::invalid_argument(what + ": quaternion (qw qx qy qz) = (" + fields[3] + " " + fields[4] + " " + fields[5] + " " +
+                                  fields[6] + ") has norm " + number_text(q.norm()) + "; expected a unit quaternion");
     }
     X.linear() = q.normalized().toRotationMatrix();
     X.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
@@ -122,8 +122,7 @@ std::vector<RobotPoseRecord> read_robot_pose_file(const std::filesystem::path& p
   return records;
 }
 
-std::vector<PosedImage> pair_images_with_poses(const std::vector<std::filesystem::path>& images,
-                                               const std::vector<RobotPoseRecord>& poses,
+std::vector<PosedImage> pair_images_with_poses(const std::vector<std::filesystem::path>& images, const std::vector<RobotPoseRecord>& poses,
                                                const std::string& poses_source) {
   if (poses.empty() || poses.front().image.empty()) {
     if (images.size() != poses.size()) {
@@ -141,8 +140,8 @@ std::vector<PosedImage> pair_images_with_poses(const std::vector<std::filesystem
   for (const auto& record : poses) {
     const auto found = by_name.find(record.image);
     if (found == by_name.end()) {
-      throw std::runtime_error(poses_source + ":" + std::to_string(record.line) + ": image '" + record.image +
-                               "' is not among the " + std::to_string(images.size()) + " images");
+      throw std::runtime_error(poses_source + ":" + std::to_string(record.line) + ": image '" + record.image + "' is not among the " +
+                               std::to_string(images.size()) + " images");
     }
     if (const auto [it, inserted] = used.emplace(record.image, record.line); !inserted) {
       throw std::runtime_error(poses_source + ":" + std::to_string(record.line) + ": image '" + record.image +

@@ -22,7 +22,7 @@ namespace dynzone::calibration {
 struct RobotPoseRecord {
   std::string image;  ///< Image file name, or empty when the file pairs by order.
   Eigen::Isometry3d X_BaseFlange = Eigen::Isometry3d::Identity();
-  int line = 0;       ///< 1-based line number in the file, for messages.
+  int line = 0;  ///< 1-based line number in the file, for messages.
 };
 
 /// Parses "x y z qw qx qy qz" or 16 row-major matrix values. `what` names the value in errors
@@ -47,8 +47,7 @@ struct PosedImage {
 /// Pairs images with poses (by name when the records name images, else by order). Throws
 /// std::runtime_error naming `poses_source` when the numbers differ, a named image is not among
 /// `images`, or an image is named twice.
-std::vector<PosedImage> pair_images_with_poses(const std::vector<std::filesystem::path>& images,
-                                               const std::vector<RobotPoseRecord>& poses,
+std::vector<PosedImage> pair_images_with_poses(const std::vector<std::filesystem::path>& images, const std::vector<RobotPoseRecord>& poses,
                                                const std::string& poses_source);
 
 /// Splits at commas and white space, dropping empty fields.

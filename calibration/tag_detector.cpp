@@ -141,8 +141,7 @@ TagDetector& TagDetector::operator=(TagDetector&&) noexcept = default;
 std::vector<TagDetection> TagDetector::detect(const GrayImage& image) const {
   if (image.empty()) throw std::invalid_argument("tag detection on an empty image");
   // The library takes a non-const buffer but does not write to it.
-  image_u8_t library_image{image.width_px, image.height_px, image.width_px,
-                           const_cast<std::uint8_t*>(image.pixels.data())};
+  image_u8_t library_image{image.width_px, image.height_px, image.width_px, const_cast<std::uint8_t*>(image.pixels.data())};
   zarray_t* found = apriltag_detector_detect(impl_->detector, &library_image);
   std::vector<TagDetection> detections;
   detections.reserve(static_cast<std::size_t>(zarray_size(found)));

@@ -33,12 +33,12 @@ namespace dynzone::calibration {
 /// Detector settings. Defaults are the library's (v3.3.0 apriltag_detector_create()).
 struct TagDetectorParams {
   std::string family = "tag36h11";  ///< One of tag_family_names().
-  double decimate = 2.0;        ///< quad_decimate: quads are found on an image this many times smaller; >= 1.
-  double sigma_px = 0.0;        ///< quad_sigma: Gaussian blur before quad detection, pixels; >= 0 (0 = none).
-  bool refine_edges = true;     ///< Snap quad edges to strong gradients (recommended when decimate > 1).
+  double decimate = 2.0;            ///< quad_decimate: quads are found on an image this many times smaller; >= 1.
+  double sigma_px = 0.0;            ///< quad_sigma: Gaussian blur before quad detection, pixels; >= 0 (0 = none).
+  bool refine_edges = true;         ///< Snap quad edges to strong gradients (recommended when decimate > 1).
   double decode_sharpening = 0.25;  ///< Sharpening of the decoded bit image; >= 0.
-  int threads = 1;              ///< Worker threads of the library's pool; >= 1.
-  int max_hamming = 2;          ///< Bit errors corrected (0..3); 3 costs a lot of memory for large families.
+  int threads = 1;                  ///< Worker threads of the library's pool; >= 1.
+  int max_hamming = 2;              ///< Bit errors corrected (0..3); 3 costs a lot of memory for large families.
 
   /// Throws std::invalid_argument naming the field and value when out of range or the family is unknown.
   void validate() const;
@@ -46,11 +46,11 @@ struct TagDetectorParams {
 
 /// One detected tag. Corners in OpenCV/ROS pixel convention (see the file comment).
 struct TagDetection {
-  std::string family;          ///< Family name, e.g. "tag36h11".
-  int id = -1;                 ///< Code index within the family.
-  int hamming = 0;             ///< Bit errors corrected to decode it.
-  double decision_margin = 0;  ///< Mean difference between bit intensity and threshold; higher is more reliable.
-  std::array<Eigen::Vector2d, 4> corners_px;  ///< Bottom-left, bottom-right, top-right, top-left (printed tag).
+  std::string family;                                   ///< Family name, e.g. "tag36h11".
+  int id = -1;                                          ///< Code index within the family.
+  int hamming = 0;                                      ///< Bit errors corrected to decode it.
+  double decision_margin = 0;                           ///< Mean difference between bit intensity and threshold; higher is more reliable.
+  std::array<Eigen::Vector2d, 4> corners_px;            ///< Bottom-left, bottom-right, top-right, top-left (printed tag).
   Eigen::Vector2d center_px = Eigen::Vector2d::Zero();  ///< Image of the tag centre.
 
   /// The corners exactly as the AprilTag library reported them (its +0.5 px pixel convention).

@@ -47,8 +47,8 @@ std::string count_of(int n, const std::string& noun) { return std::to_string(n) 
 std::string pose_text(const Eigen::Isometry3d& X) {
   const Eigen::Quaterniond q(X.linear());
   const Eigen::Vector3d t = X.translation();
-  return "xyz " + fixed(t.x(), 4) + " " + fixed(t.y(), 4) + " " + fixed(t.z(), 4) + " m, q(wxyz) " + fixed(q.w(), 5) +
-         " " + fixed(q.x(), 5) + " " + fixed(q.y(), 5) + " " + fixed(q.z(), 5);
+  return "xyz " + fixed(t.x(), 4) + " " + fixed(t.y(), 4) + " " + fixed(t.z(), 4) + " m, q(wxyz) " + fixed(q.w(), 5) + " " +
+         fixed(q.x(), 5) + " " + fixed(q.y(), 5) + " " + fixed(q.z(), 5);
 }
 
 Method parse_method(const std::string& text) {
@@ -112,8 +112,7 @@ class Session {
     std::optional<std::string> given = as_text(config_.intrinsics_file);
     if (!given) given = as_text(config_.intrinsics_images);
     answer<int>(given, "--intrinsics (a camera_info file) or --intrinsics-images with --intrinsics-board",
-                "Path of a camera_info YAML file, or of a folder of board images to calibrate from: ",
-                [&](const std::string& text) {
+                "Path of a camera_info YAML file, or of a folder of board images to calibrate from: ", [&](const std::string& text) {
                   if (std::filesystem::is_directory(text)) {
                     calibrate_intrinsics_now(text);
                   } else {
@@ -122,29 +121,29 @@ class Session {
                   }
                   return 0;
                 });
-    out_ << "  intrinsics " << intrinsics_.width_px << "x" << intrinsics_.height_px << ": fx " << fixed(intrinsics_.fx_px, 2)
-         << ", fy " << fixed(intrinsics_.fy_px, 2) << ", cx " << fixed(intrinsics_.cx_px, 2) << ", cy "
-         << fixed(intrinsics_.cy_px, 2) << " px (" << intrinsics_source_ << ")\n";
+    out_ << "  intrinsics " << intrinsics_.width_px << "x" << intrinsics_.height_px << ": fx " << fixed(intrinsics_.fx_px, 2) << ", fy "
+         << fixed(intrinsics_.fy_px, 2) << ", cx " << fixed(intrinsics_.cx_px, 2) << ", cy " << fixed(intrinsics_.cy_px, 2) << " px ("
+         << intrinsics_source_ << ")\n";
   }
 
   void calibrate_intrinsics_now(const std::filesystem::path& folder) {
-    const BoardSpec board = answer<BoardSpec>(
-        config_.intrinsics_board, "--intrinsics-board",
-        "Board in those images (chessboard:COLSxROWS:SQUARE_M or taggrid:COLSxROWS:TAG_M:GAP_M[:FIRST_ID]): ",
-        [&](const std::string& text) { return parse_board_spec(text, config_.detector.family); });
+    const BoardSpec board =
+        answer<BoardSpec>(config_.intrinsics_board, "--intrinsics-board",
+                          "Board in those images (chessboard:COLSxROWS:SQUARE_M or taggrid:COLSxROWS:TAG_M:GAP_M[:FIRST_ID]): ",
+                          [&](const std::string& text) { return parse_board_spec(text, config_.detector.family); });
     std::vector<NamedImage> views;
     for (const auto& path : list_image_files(folder)) views.push_back({path.filename().string(), load_gray_image(path)});
     const IntrinsicsResult result = calibrate_intrinsics(views, board, config_.intrinsics_params);
-    out_ << "  calibrated from " << result.views.size() << " of " << views.size() << " views, RMS reprojection "
-         << fixed(result.rms_px, 3) << " px\n";
+    out_ << "  calibrated from " << result.views.size() << " of " << views.size() << " views, RMS reprojection " << fixed(result.rms_px, 3)
+         << " px\n";
     for (const auto& s : result.skipped) out_ << "  skipped '" << s.view << "': " << s.reason << "\n";
     if (config_.intrinsics_out) {
       write_camera_info_file(*config_.intrinsics_out, result);
       out_ << "  wrote " << config_.intrinsics_out->string() << "\n";
     }
     intrinsics_ = result.intrinsics;
-    intrinsics_source_ = "calibrated from " + std::to_string(result.views.size()) + " views of " + result.board + " in " +
-                         folder.string() + ", RMS " + fixed(result.rms_px, 3) + " px";
+    intrinsics_source_ = "calibrated from " + std::to_string(result.views.size()) + " views of " + result.board + " in " + folder.string() +
+                         ", RMS " + fixed(result.rms_px, 3) + " px";
   }
 
   void step_method_and_board() {
@@ -188,8 +187,7 @@ class Session {
       if (config_.poses) load_poses(*config_.poses);
     } else {
       if (config_.robot_log || config_.live) throw std::invalid_argument("--robot-log and --live need --method handeye");
-      out_ << "  Keep the camera and the board still; " << config_.recommended_target_views
-           << " images average out image noise.\n";
+      out_ << "  Keep the camera and the board still; " << config_.recommended_target_views << " images average out image noise.\n";
     }
     if (config_.images) add_folder(*config_.images);
     if (!config_.interactive) {
@@ -212,8 +210,8 @@ class Session {
       return;
     }
     if (poses_.empty()) {
-      const std::string path = answer<std::string>(std::nullopt, "--poses", "Robot pose file for these images: ",
-                                                   [](const std::string& text) { return text; });
+      const std::string path =
+          answer<std::string>(std::nullopt, "--poses", "Robot pose file for these images: ", [](const std::string& text) { return text; });
       load_poses(path);
     }
     for (const auto& posed : pair_images_with_poses(images, poses_, poses_source_)) {
@@ -263,12 +261,11 @@ class Session {
   // A recorded calibration session: one view per rest period of the robot (robot_log.hpp).
   void add_robot_log(const std::filesystem::path& path) {
     const RobotLogViews log = read_robot_log_file(path, config_.robot_log_params, config_.flange_kinematics);
-    views_source_ = "robot log " + path.string() + " (" + config_.robot_log_params.status_channel + ", " +
-                    config_.robot_log_params.image_channel + ")";
-    out_ << "  " << path.string() << ": " << count_of(log.image_events, "image") << " on '"
-         << config_.robot_log_params.image_channel << "', " << count_of(log.status_events, "robot state") << " on '"
-         << config_.robot_log_params.status_channel << "'; " << count_of(static_cast<int>(log.views.size()), "robot pose")
-         << " at rest with an image";
+    views_source_ =
+        "robot log " + path.string() + " (" + config_.robot_log_params.status_channel + ", " + config_.robot_log_params.image_channel + ")";
+    out_ << "  " << path.string() << ": " << count_of(log.image_events, "image") << " on '" << config_.robot_log_params.image_channel
+         << "', " << count_of(log.status_events, "robot state") << " on '" << config_.robot_log_params.status_channel << "'; "
+         << count_of(static_cast<int>(log.views.size()), "robot pose") << " at rest with an image";
     if (log.same_pose_images > 0) out_ << " (" << log.same_pose_images << " more images of the same poses not used)";
     out_ << "\n";
     if (!log.note.empty()) out_ << "  note: " << log.note << "\n";
@@ -302,8 +299,8 @@ class Session {
     p.num_joints = config_.flange_kinematics.num_joints;
     LiveFeed feed(p);
     views_source_ = "live LCM (" + p.status_channel + ", " + p.image_channel + ")";
-    out_ << "  live on " << (p.lcm_url.empty() ? std::string("the default LCM bus") : p.lcm_url) << ": robot state on '"
-         << p.status_channel << "', images on '" << p.image_channel << "'\n";
+    out_ << "  live on " << (p.lcm_url.empty() ? std::string("the default LCM bus") : p.lcm_url) << ": robot state on '" << p.status_channel
+         << "', images on '" << p.image_channel << "'\n";
     if (config_.auto_capture) {
       out_ << "  a view is taken each time the robot has been at rest for " << fixed(config_.capture_rest_s, 1)
            << " s with the board in view; then move it to the next pose\n";
@@ -363,7 +360,8 @@ class Session {
         report_live(s, latest ? &observation : nullptr, first_utime_us.value_or(0), new_pose);
       }
       if (board && settled && new_pose && (config_.auto_capture || pending)) {
-        const std::string name = "live view at t " + fixed(1e-6 * static_cast<double>(latest->utime_us - first_utime_us.value_or(0)), 2) + " s";
+        const std::string name =
+            "live view at t " + fixed(1e-6 * static_cast<double>(latest->utime_us - first_utime_us.value_or(0)), 2) + " s";
         add_observed_view(name, detections, config_.flange_kinematics.X_BaseFlange(r.q_rad));
         captured_rest_start_us = r.rest_start_utime_us;
         pending = false;
@@ -420,8 +418,8 @@ class Session {
       out_ << "board not found";
     } else {
       const TargetPose pose = estimate_board_pose(*observation, intrinsics_);
-      out_ << observation->tags_found << " of " << board_.tags.size() << " board tags, edge "
-           << fixed(observation->mean_tag_edge_px, 0) << " px, at " << fixed(pose.X_CameraTarget.translation().norm(), 2) << " m";
+      out_ << observation->tags_found << " of " << board_.tags.size() << " board tags, edge " << fixed(observation->mean_tag_edge_px, 0)
+           << " px, at " << fixed(pose.X_CameraTarget.translation().norm(), 2) << " m";
     }
     out_ << "; " << count_of(usable_views(), "view");
     if (s.bad_messages > 0) out_ << "; " << s.bad_messages << " bad messages, last: " << s.last_problem;
@@ -437,14 +435,13 @@ class Session {
                       const std::string& where = {}) {
     if (image.width_px != intrinsics_.width_px || image.height_px != intrinsics_.height_px) {
       throw std::runtime_error("view '" + (where.empty() ? name : where) + "' is " + std::to_string(image.width_px) + "x" +
-                               std::to_string(image.height_px) + " but the intrinsics are for " +
-                               std::to_string(intrinsics_.width_px) + "x" + std::to_string(intrinsics_.height_px));
+                               std::to_string(image.height_px) + " but the intrinsics are for " + std::to_string(intrinsics_.width_px) +
+                               "x" + std::to_string(intrinsics_.height_px));
     }
     add_observed_view(name, detector_->detect(image), X_BaseFlange);
   }
 
-  void add_observed_view(const std::string& name, const std::vector<TagDetection>& detections,
-                         const Eigen::Isometry3d& X_BaseFlange) {
+  void add_observed_view(const std::string& name, const std::vector<TagDetection>& detections, const Eigen::Isometry3d& X_BaseFlange) {
     const BoardObservation obs = observe_tag_board(board_, detections);
     views_.push_back({name, obs, X_BaseFlange});
     out_ << "  view " << views_.size() << " '" << name << "': ";
@@ -479,8 +476,8 @@ class Session {
   }
 
   int usable_views() const {
-    return static_cast<int>(std::count_if(views_.begin(), views_.end(),
-                                          [](const ExtrinsicsView& v) { return v.observation.points_Board.size() >= 4; }));
+    return static_cast<int>(
+        std::count_if(views_.begin(), views_.end(), [](const ExtrinsicsView& v) { return v.observation.points_Board.size() >= 4; }));
   }
   int minimum_views() const { return method_ == Method::kHandEye ? config_.hand_eye.min_views : 1; }
 
@@ -526,13 +523,12 @@ class Session {
   }
 
   ExtrinsicsResult solve() {
-    return method_ == Method::kHandEye
-               ? calibrate_eye_to_hand(views_, intrinsics_, config_.hand_eye)
-               : calibrate_from_known_target(views_, intrinsics_, [&] {
-                   KnownTargetParams p = config_.target;
-                   p.X_BaseBoard = X_BaseBoard_;
-                   return p;
-                 }());
+    return method_ == Method::kHandEye ? calibrate_eye_to_hand(views_, intrinsics_, config_.hand_eye)
+                                       : calibrate_from_known_target(views_, intrinsics_, [&] {
+                                           KnownTargetParams p = config_.target;
+                                           p.X_BaseBoard = X_BaseBoard_;
+                                           return p;
+                                         }());
   }
 
   void report_solution(const ExtrinsicsResult& r) {
@@ -540,9 +536,9 @@ class Session {
       out_ << "  method        |dt| to final   drot to final   loop residual\n";
       for (const auto& m : r.methods) {
         out_ << "  " << std::left << std::setw(12) << to_string(m.method) << std::right << std::setw(10)
-             << fixed(1e3 * (m.X_BaseCamera.translation() - r.X_BaseCamera.translation()).norm(), 2) << " mm"
-             << std::setw(12) << fixed(deg(detail::rotation_angle_between_rad(m.X_BaseCamera.linear(), r.X_BaseCamera.linear())), 3) << " deg" << std::setw(10)
-             << fixed(1e3 * m.loop_translation_rms_m, 2) << " mm\n";
+             << fixed(1e3 * (m.X_BaseCamera.translation() - r.X_BaseCamera.translation()).norm(), 2) << " mm" << std::setw(12)
+             << fixed(deg(detail::rotation_angle_between_rad(m.X_BaseCamera.linear(), r.X_BaseCamera.linear())), 3) << " deg"
+             << std::setw(10) << fixed(1e3 * m.loop_translation_rms_m, 2) << " mm\n";
       }
       out_ << "  refined from " << to_string(r.initial_method) << "; spread of the five methods "
            << fixed(1e3 * r.method_spread_translation_m, 2) << " mm, " << fixed(deg(r.method_spread_rotation_rad), 3) << " deg\n";
@@ -552,9 +548,9 @@ class Session {
       return a.reprojection_rms_px < b.reprojection_rms_px;
     });
     out_ << "  X_BaseCamera " << pose_text(r.X_BaseCamera) << "\n";
-    out_ << "  reprojection " << fixed(r.reprojection_rms_px, 3) << " px over " << r.views.size() << " views; worst '"
-         << worst->view << "' " << fixed(worst->reprojection_rms_px, 3) << " px, " << fixed(1e3 * worst->translation_m, 2)
-         << " mm, " << fixed(deg(worst->rotation_rad), 3) << " deg\n";
+    out_ << "  reprojection " << fixed(r.reprojection_rms_px, 3) << " px over " << r.views.size() << " views; worst '" << worst->view
+         << "' " << fixed(worst->reprojection_rms_px, 3) << " px, " << fixed(1e3 * worst->translation_m, 2) << " mm, "
+         << fixed(deg(worst->rotation_rad), 3) << " deg\n";
     for (const auto& s : r.skipped) out_ << "  skipped '" << s.view << "': " << s.reason << "\n";
   }
 
@@ -585,8 +581,7 @@ class Session {
     std::ostringstream details;
     details << describe(BoardSpec(board_)) << "; intrinsics " << intrinsics_source_;
     if (!views_source_.empty()) details << "; views from " << views_source_;
-    details << "; reprojection "
-            << fixed(result.reprojection_rms_px, 3) << " px";
+    details << "; reprojection " << fixed(result.reprojection_rms_px, 3) << " px";
     if (method_ == Method::kHandEye) {
       details << "; refined from " << to_string(result.initial_method) << ", five-method spread "
               << fixed(1e3 * result.method_spread_translation_m, 2) << " mm / " << fixed(deg(result.method_spread_rotation_rad), 3)
@@ -603,8 +598,9 @@ class Session {
          << fixed(cal.workspace_distance_m, 2) << " m\n";
 
     const std::filesystem::path path = answer<std::filesystem::path>(
-        as_text(config_.output), "--out", "Write the calibration file to [calibration.yaml]: ",
-        [](const std::string& text) { return std::filesystem::path(text.empty() ? "calibration.yaml" : text); });
+        as_text(config_.output), "--out", "Write the calibration file to [calibration.yaml]: ", [](const std::string& text) {
+          return std::filesystem::path(text.empty() ? "calibration.yaml" : text);
+        });
     write_calibration_file(path, cal);
     out_ << "wrote " << path.string() << ": `dynzone live` and the overlay renderer read it; the supervisor adds the "
          << fixed(1e3 * cal.expected_position_error_m, 1) << " mm to the uncertainty term xi, so a worse calibration gives larger zones\n";

@@ -48,37 +48,37 @@ struct WizardConfig {
   IntrinsicsParams intrinsics_params;
 
   // Extrinsics.
-  std::optional<std::string> method;                   ///< [--method] "target" or "handeye".
-  std::optional<std::string> board;                    ///< [--board] tag:ID:SIZE_M or taggrid:…
-  TagDetectorParams detector = [] {                    ///< [--family, --decimate, …]; full resolution by default.
+  std::optional<std::string> method;  ///< [--method] "target" or "handeye".
+  std::optional<std::string> board;   ///< [--board] tag:ID:SIZE_M or taggrid:…
+  TagDetectorParams detector = [] {   ///< [--family, --decimate, …]; full resolution by default.
     TagDetectorParams p;
     p.decimate = 1.0;
     return p;
   }();
-  std::optional<std::string> target_pose;              ///< [--target-pose] X_BaseBoard "x y z qw qx qy qz".
-  KnownTargetParams target;                            ///< [--target-sigma-m, --target-sigma-deg]
-  std::optional<std::filesystem::path> images;         ///< [--images] folder of extrinsics views.
-  std::optional<std::filesystem::path> poses;          ///< [--poses] robot pose file (hand-eye).
-  std::optional<std::filesystem::path> robot_log;      ///< [--robot-log] calibration session log (hand-eye).
+  std::optional<std::string> target_pose;          ///< [--target-pose] X_BaseBoard "x y z qw qx qy qz".
+  KnownTargetParams target;                        ///< [--target-sigma-m, --target-sigma-deg]
+  std::optional<std::filesystem::path> images;     ///< [--images] folder of extrinsics views.
+  std::optional<std::filesystem::path> poses;      ///< [--poses] robot pose file (hand-eye).
+  std::optional<std::filesystem::path> robot_log;  ///< [--robot-log] calibration session log (hand-eye).
   /// [--status-channel, --image-channel]; also the live channels and at-rest threshold.
   RobotLogParams robot_log_params;
-  bool live = false;                                   ///< [--live] views from the LCM bus (hand-eye).
-  std::string lcm_url;                                 ///< [--lcm-url]; empty = liblcm's default.
-  bool auto_capture = false;                           ///< [--auto-capture] live: take views without Enter.
-  double capture_rest_s = 1.0;                         ///< [--rest-time-s] live: at rest this long before a view.
-  double live_timeout_s = 10.0;                        ///< [--live-timeout-s] live: bus silent this long ends capture.
+  bool live = false;             ///< [--live] views from the LCM bus (hand-eye).
+  std::string lcm_url;           ///< [--lcm-url]; empty = liblcm's default.
+  bool auto_capture = false;     ///< [--auto-capture] live: take views without Enter.
+  double capture_rest_s = 1.0;   ///< [--rest-time-s] live: at rest this long before a view.
+  double live_timeout_s = 10.0;  ///< [--live-timeout-s] live: bus silent this long ends capture.
   /// Forward kinematics for --robot-log and --live; the app sets it from data/robots/panda.*.
   FlangeKinematics flange_kinematics;
   /// Live, interactive: true when a line can be read from `in` without blocking (the app polls
   /// stdin). Unset: `in`'s buffered characters decide (string streams in tests).
   std::function<bool()> input_ready;
-  HandEyeParams hand_eye;                              ///< [--handeye-method]
-  int recommended_hand_eye_views = 12;                 ///< "Enough views" needs this many …
-  double recommended_rotation_rad = 0.5236;            ///< … a largest relative rotation of 30° …
-  double recommended_axis_spread_rad = 0.5236;         ///< … and an axis spread of 30°.
-  int recommended_target_views = 3;                    ///< Images of a fixed target averaged for (a).
-  std::optional<double> workspace_distance_m;          ///< [--workspace-distance-m]; default ‖p_BaseCamera‖ + r_ws.
-  std::optional<std::filesystem::path> output;         ///< [--out]; interactive default "calibration.yaml".
+  HandEyeParams hand_eye;                       ///< [--handeye-method]
+  int recommended_hand_eye_views = 12;          ///< "Enough views" needs this many …
+  double recommended_rotation_rad = 0.5236;     ///< … a largest relative rotation of 30° …
+  double recommended_axis_spread_rad = 0.5236;  ///< … and an axis spread of 30°.
+  int recommended_target_views = 3;             ///< Images of a fixed target averaged for (a).
+  std::optional<double> workspace_distance_m;   ///< [--workspace-distance-m]; default ‖p_BaseCamera‖ + r_ws.
+  std::optional<std::filesystem::path> output;  ///< [--out]; interactive default "calibration.yaml".
 
   /// Throws std::invalid_argument naming the flag for values that are set but invalid.
   void validate() const;

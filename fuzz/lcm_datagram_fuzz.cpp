@@ -23,7 +23,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static std::vector<std::uint8_t> buffer(kMaxDatagram + 1);
   std::memcpy(buffer.data(), data, size);
   std::memset(buffer.data() + size, 'X', 16);  // a stale channel tail...
-  buffer[size + 16] = 0;                        // ...ending in an old NUL
+  buffer[size + 16] = 0;                       // ...ending in an old NUL
   buffer[kMaxDatagram] = 0;
   const char* channel = reinterpret_cast<const char*>(buffer.data() + kHeader);
   const std::size_t channel_size = std::strlen(channel);

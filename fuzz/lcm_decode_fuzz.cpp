@@ -36,15 +36,33 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size < 1) return 0;
   const dynzone::lcmtypes::Bytes bytes(data + 1, size - 1);
   switch (data[0] % 10) {
-    case 0: decode_and_compare<hrc::human_skeleton_list_t>(bytes); break;
-    case 1: decode_and_compare<hrc::human_capsules_list_t>(bytes); break;
-    case 2: decode_and_compare<hrc::robot_state_t>(bytes); break;
-    case 3: decode_and_compare<hrc::zones_t>(bytes); break;
-    case 4: decode_and_compare<hrc::event_t>(bytes); break;
-    case 5: decode_and_compare<hrc::metrics_t>(bytes); break;
-    case 6: decode_and_compare<bot_core::image_t>(bytes); break;
-    case 7: decode_and_compare<drake::lcmt_panda_status>(bytes); break;
-    case 8: decode_and_compare<drake::lcmt_panda_command>(bytes); break;
+    case 0:
+      decode_and_compare<hrc::human_skeleton_list_t>(bytes);
+      break;
+    case 1:
+      decode_and_compare<hrc::human_capsules_list_t>(bytes);
+      break;
+    case 2:
+      decode_and_compare<hrc::robot_state_t>(bytes);
+      break;
+    case 3:
+      decode_and_compare<hrc::zones_t>(bytes);
+      break;
+    case 4:
+      decode_and_compare<hrc::event_t>(bytes);
+      break;
+    case 5:
+      decode_and_compare<hrc::metrics_t>(bytes);
+      break;
+    case 6:
+      decode_and_compare<bot_core::image_t>(bytes);
+      break;
+    case 7:
+      decode_and_compare<drake::lcmt_panda_status>(bytes);
+      break;
+    case 8:
+      decode_and_compare<drake::lcmt_panda_command>(bytes);
+      break;
     default: {
       dynzone::perception::SkeletonList list;
       if (dynzone::perception::decode_skeleton_list(bytes, list).ok)

@@ -38,8 +38,7 @@ class Walker {
     if (bytes_.size() < 8) return fail("message of %zu bytes is shorter than its 8-byte fingerprint", bytes_.size());
     const std::uint64_t got = fingerprint_of(bytes_);
     if (got != static_cast<std::uint64_t>(expected))
-      return fail("fingerprint 0x%016" PRIx64 " is not this type's 0x%016" PRIx64, got,
-                  static_cast<std::uint64_t>(expected));
+      return fail("fingerprint 0x%016" PRIx64 " is not this type's 0x%016" PRIx64, got, static_cast<std::uint64_t>(expected));
     pos_ = 8;
     return true;
   }
@@ -130,16 +129,14 @@ std::string_view type_name_of(std::uint64_t fingerprint) noexcept {
 std::string decode_checked(Bytes bytes, hrc::human_skeleton_list_t& message) {
   return decode_after_walk(bytes, message, "hrc.human_skeleton_list_t", [](Walker& w) {
     std::int32_t n = 0;
-    return w.fixed(8 + 8 + 1, "utime, capture_utime, source") && w.string("frame_id") &&
-           w.count(n, kSkeletonBytes, "num_bodies");
+    return w.fixed(8 + 8 + 1, "utime, capture_utime, source") && w.string("frame_id") && w.count(n, kSkeletonBytes, "num_bodies");
   });
 }
 
 std::string decode_checked(Bytes bytes, hrc::human_capsules_list_t& message) {
   return decode_after_walk(bytes, message, "hrc.human_capsules_list_t", [](Walker& w) {
     std::int32_t n = 0;
-    return w.fixed(8 + 8, "utime, capture_utime") && w.string("frame_id") &&
-           w.count(n, kHumanCapsulesBytes, "num_bodies");
+    return w.fixed(8 + 8, "utime, capture_utime") && w.string("frame_id") && w.count(n, kHumanCapsulesBytes, "num_bodies");
   });
 }
 
@@ -156,8 +153,7 @@ std::string decode_checked(Bytes bytes, hrc::zones_t& message) {
 }
 
 std::string decode_checked(Bytes bytes, hrc::event_t& message) {
-  return decode_after_walk(bytes, message, "hrc.event_t",
-                           [](Walker& w) { return w.fixed(8 + 1, "utime, kind") && w.string("text"); });
+  return decode_after_walk(bytes, message, "hrc.event_t", [](Walker& w) { return w.fixed(8 + 1, "utime, kind") && w.string("text"); });
 }
 
 std::string decode_checked(Bytes bytes, hrc::metrics_t& message) {
@@ -188,8 +184,7 @@ std::string decode_checked(Bytes bytes, drake::lcmt_panda_status& message) {
   return decode_after_walk(bytes, message, "drake.lcmt_panda_status", [](Walker& w) {
     std::int32_t n = 0;
     // Eight double arrays of num_joints entries follow the count.
-    return w.fixed(8, "utime") && w.count(n, 8 * 8, "num_joints") &&
-           w.fixed(8 + 1 + 8 + 1, "control_command_success_rate .. control_mode");
+    return w.fixed(8, "utime") && w.count(n, 8 * 8, "num_joints") && w.fixed(8 + 1 + 8 + 1, "control_command_success_rate .. control_mode");
   });
 }
 

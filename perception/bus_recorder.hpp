@@ -24,11 +24,11 @@
 namespace dynzone::perception {
 
 struct RecorderParams {
-  std::string lcm_url;                          ///< Empty: LCM's default ($LCM_DEFAULT_URL or udpm://239.255.76.67:7667).
-  std::string channels = ".*";                  ///< Channel regular expression (LCM's: GLib PCRE, anchored).
+  std::string lcm_url;          ///< Empty: LCM's default ($LCM_DEFAULT_URL or udpm://239.255.76.67:7667).
+  std::string channels = ".*";  ///< Channel regular expression (LCM's: GLib PCRE, anchored).
   std::chrono::milliseconds flush_interval{100};
-  double duration_s = 0.0;                      ///< Stop after this long; 0: until `stop`.
-  std::function<void()> on_subscribed;          ///< Called once the subscription is in place (optional).
+  double duration_s = 0.0;              ///< Stop after this long; 0: until `stop`.
+  std::function<void()> on_subscribed;  ///< Called once the subscription is in place (optional).
 
   /// Throws std::invalid_argument naming the field and value (a channel expression that does not
   /// compile names the expression and the compiler's reason).

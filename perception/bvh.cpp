@@ -87,9 +87,8 @@ class Lexer {
 
 bool parse_channel(std::string_view name, BvhChannel& c) {
   static constexpr std::pair<std::string_view, BvhChannel> kNames[] = {
-      {"Xposition", BvhChannel::kXposition}, {"Yposition", BvhChannel::kYposition},
-      {"Zposition", BvhChannel::kZposition}, {"Xrotation", BvhChannel::kXrotation},
-      {"Yrotation", BvhChannel::kYrotation}, {"Zrotation", BvhChannel::kZrotation}};
+      {"Xposition", BvhChannel::kXposition}, {"Yposition", BvhChannel::kYposition}, {"Zposition", BvhChannel::kZposition},
+      {"Xrotation", BvhChannel::kXrotation}, {"Yrotation", BvhChannel::kYrotation}, {"Zrotation", BvhChannel::kZrotation}};
   for (const auto& [n, v] : kNames)
     if (n == name) {
       c = v;
@@ -128,7 +127,8 @@ void parse_hierarchy(Lexer& lex, Bvh& bvh) {
       if (bvh.joints.size() >= kMaxJoints) lex.fail(line, "more than " + std::to_string(kMaxJoints) + " joints");
       lex.expect("{");
       j.offset = read_offset(lex, j.name);
-      if (lex.next() != "CHANNELS") lex.fail(lex.token_line(), "joint '" + j.name + "' (line " + std::to_string(line) + ") has no CHANNELS");
+      if (lex.next() != "CHANNELS")
+        lex.fail(lex.token_line(), "joint '" + j.name + "' (line " + std::to_string(line) + ") has no CHANNELS");
       const int n = lex.integer("CHANNELS count of '" + j.name + "'");
       if (n < 0 || n > 6) lex.fail(lex.token_line(), "joint '" + j.name + "' has " + std::to_string(n) + " channels; 0 to 6 allowed");
       unsigned seen = 0;
@@ -136,8 +136,10 @@ void parse_hierarchy(Lexer& lex, Bvh& bvh) {
         const std::string_view t = lex.expect_token("a channel name");
         BvhChannel ch{};
         if (!parse_channel(t, ch))
-          lex.fail(lex.token_line(), "joint '" + j.name + "': '" + std::string(t) + "' is not a channel name (CHANNELS declares " + std::to_string(n) + ")");
-        if (seen & (1u << static_cast<unsigned>(ch))) lex.fail(lex.token_line(), "joint '" + j.name + "': channel " + std::string(t) + " listed twice");
+          lex.fail(lex.token_line(),
+                   "joint '" + j.name + "': '" + std::string(t) + "' is not a channel name (CHANNELS declares " + std::to_string(n) + ")");
+        if (seen & (1u << static_cast<unsigned>(ch)))
+          lex.fail(lex.token_line(), "joint '" + j.name + "': channel " + std::string(t) + " listed twice");
         seen |= 1u << static_cast<unsigned>(ch);
         j.channels.push_back(ch);
       }
@@ -208,22 +210,27 @@ void parse_motion(Lexer& lex, Bvh& bvh) {
       if (count == 0 && frames == declared)
         lex.fail(at, "more frames than 'Frames: " + std::to_string(declared) + "' (line " + std::to_string(frames_line) + ") declares");
       if (count >= bvh.num_channels)
-        lex.fail(at, "frame " + std::to_string(frames + 1) + " has more than the " + std::to_string(bvh.num_channels) + " values the hierarchy declares");
-      bvh.values.push_back(lex.parse_number(line.substr(p, e - p), at, "value " + std::to_string(count + 1) + " of frame " + std::to_string(frames + 1)));
+        lex.fail(at, "frame " + std::to_string(frames + 1) + " has more than the " + std::to_string(bvh.num_channels) +
+                         " values the hierarchy declares");
+      bvh.values.push_back(
+          lex.parse_number(line.substr(p, e - p), at, "value " + std::to_string(count + 1) + " of frame " + std::to_string(frames + 1)));
       if (std::abs(bvh.values.back()) > kBvhMaxChannelValue)
-        lex.fail(at, "value " + std::to_string(count + 1) + " of frame " + std::to_string(frames + 1) + " '" + std::string(line.substr(p, e - p)) +
-                         "' exceeds the plausible " + std::to_string(static_cast<long long>(kBvhMaxChannelValue)));
+        lex.fail(at, "value " + std::to_string(count + 1) + " of frame " + std::to_string(frames + 1) + " '" +
+                         std::string(line.substr(p, e - p)) + "' exceeds the plausible " +
+                         std::to_string(static_cast<long long>(kBvhMaxChannelValue)));
       ++count;
       p = e;
     }
     if (count == 0) continue;  // blank line
     if (count != bvh.num_channels)
-      lex.fail(at, "frame " + std::to_string(frames + 1) + " has " + std::to_string(count) + " values; the hierarchy declares " + std::to_string(bvh.num_channels) + " channels");
+      lex.fail(at, "frame " + std::to_string(frames + 1) + " has " + std::to_string(count) + " values; the hierarchy declares " +
+                       std::to_string(bvh.num_channels) + " channels");
     ++frames;
     last_line = at;
   }
   if (frames != declared)
-    lex.fail(last_line, "'Frames: " + std::to_string(declared) + "' (line " + std::to_string(frames_line) + ") but the motion data ends after " + std::to_string(frames) + " frames");
+    lex.fail(last_line, "'Frames: " + std::to_string(declared) + "' (line " + std::to_string(frames_line) +
+                            ") but the motion data ends after " + std::to_string(frames) + " frames");
   bvh.num_frames = frames;
 }
 
@@ -297,8 +304,7 @@ void bvh_local_poses(const Bvh& bvh, double t_s, std::vector<BvhLocalPose>& pose
   }
 }
 
-void bvh_forward_kinematics(const Bvh& bvh, std::span<const BvhLocalPose> poses,
-                            std::vector<Eigen::Isometry3d>& X_WorldJoint) {
+void bvh_forward_kinematics(const Bvh& bvh, std::span<const BvhLocalPose> poses, std::vector<Eigen::Isometry3d>& X_WorldJoint) {
   X_WorldJoint.resize(bvh.joints.size());
   for (std::size_t j = 0; j < bvh.joints.size(); ++j) {
     Eigen::Isometry3d X_ParentJoint = Eigen::Isometry3d::Identity();

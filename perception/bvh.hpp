@@ -37,7 +37,7 @@ struct BvhJoint {
   std::vector<BvhChannel> channels;  ///< Empty for End Sites.
   int first_channel = 0;             ///< Index of channels[0] within one frame's values.
   bool end_site = false;
-  int line = 0;                      ///< Line of its ROOT / JOINT / End Site keyword.
+  int line = 0;  ///< Line of its ROOT / JOINT / End Site keyword.
 };
 
 /// Plausibility limits of the parser (docs/parameters.md, "Plausibility limits"), in the file's
@@ -53,8 +53,8 @@ struct Bvh {
   std::vector<BvhJoint> joints;  ///< File order: every parent precedes its children.
   int num_channels = 0;          ///< Values per frame.
   int num_frames = 0;
-  double frame_time_s = 0.0;     ///< > 0.
-  std::vector<double> values;    ///< num_frames x num_channels, frame-major, as in the file.
+  double frame_time_s = 0.0;   ///< > 0.
+  std::vector<double> values;  ///< num_frames x num_channels, frame-major, as in the file.
 
   [[nodiscard]] std::span<const double> frame(int f) const {
     return {values.data() + static_cast<std::ptrdiff_t>(f) * num_channels, static_cast<std::size_t>(num_channels)};
@@ -92,7 +92,6 @@ void bvh_frame_local_poses(const Bvh& bvh, int f, std::vector<BvhLocalPose>& pos
 
 /// Forward kinematics: every joint's pose in the BVH world frame W from its local poses.
 /// `X_WorldJoint` is resized to joints.size().
-void bvh_forward_kinematics(const Bvh& bvh, std::span<const BvhLocalPose> poses,
-                            std::vector<Eigen::Isometry3d>& X_WorldJoint);
+void bvh_forward_kinematics(const Bvh& bvh, std::span<const BvhLocalPose> poses, std::vector<Eigen::Isometry3d>& X_WorldJoint);
 
 }  // namespace dynzone::perception

@@ -19,9 +19,8 @@ struct FacePoint {
   double left, up, forward;
 };
 constexpr FacePoint kFacePoints[] = {
-    {Coco18::kNose, 0.0, 0.25, 0.65},       {Coco18::kRightEye, -0.21, 0.45, 0.50},
-    {Coco18::kLeftEye, 0.21, 0.45, 0.50},   {Coco18::kRightEar, -0.50, 0.35, 0.0},
-    {Coco18::kLeftEar, 0.50, 0.35, 0.0},
+    {Coco18::kNose, 0.0, 0.25, 0.65},      {Coco18::kRightEye, -0.21, 0.45, 0.50}, {Coco18::kLeftEye, 0.21, 0.45, 0.50},
+    {Coco18::kRightEar, -0.50, 0.35, 0.0}, {Coco18::kLeftEar, 0.50, 0.35, 0.0},
 };
 
 void require_range(double v, double lo, double hi, const char* field, bool lo_open) {
@@ -47,7 +46,7 @@ class Gaussian {
       has_spare_ = false;
       return spare_;
     }
-    constexpr double kScale = 1.0 / 9007199254740992.0;  // 2^-53
+    constexpr double kScale = 1.0 / 9007199254740992.0;                       // 2^-53
     const double u1 = (static_cast<double>(engine_() >> 11) + 1.0) * kScale;  // (0, 1]
     const double u2 = static_cast<double>(engine_() >> 11) * kScale;          // [0, 1)
     const double r = std::sqrt(-2.0 * std::log(u1));
@@ -110,8 +109,7 @@ std::vector<SkeletonList> bvh_to_skeletons(const Bvh& bvh, const BvhSessionParam
   // p_Base = Rz(yaw) (A unit p_W - o_F) + (x, y, 0)
   Eigen::Matrix3d A;
   A << 0, 0, 1, 1, 0, 0, 0, 1, 0;
-  const Eigen::Matrix3d R_BaseW = Eigen::AngleAxisd(params.place.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
-                                  A * params.unit_m;
+  const Eigen::Matrix3d R_BaseW = Eigen::AngleAxisd(params.place.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() * A * params.unit_m;
   std::vector<BvhLocalPose> poses;
   std::vector<Eigen::Isometry3d> X_WJ;
   bvh_frame_local_poses(bvh, 0, poses);

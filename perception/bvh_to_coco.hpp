@@ -56,13 +56,13 @@ struct Placement {
 inline constexpr double kMaxBvhSessionDuration_s = 3600.0;
 
 struct BvhSessionParams {
-  Placement place;                     ///< |x_m|, |y_m| <= SkeletonLimits' 20 m; |yaw_rad| <= 2 pi.
-  double rate_hz = 30.0;               ///< Camera rate: one skeleton list every 1/rate_hz s; in (0, 1000].
-  double latency_s = 0.0;              ///< Tracker latency: utime = capture_utime + latency; in [0, 10].
-  double noise_sigma_m = 0.0;          ///< Std dev of independent Gaussian noise per coordinate; in [0, 1].
-  std::uint64_t seed = 1;              ///< Noise seed (std::mt19937_64 + Box-Muller: the same on every platform).
-  double unit_m = 1.0;                 ///< Metres per BVH length unit (1 for the shipped CMU files); > 0.
-  std::int64_t start_utime_us = 0;     ///< capture_utime of the first list.
+  Placement place;                  ///< |x_m|, |y_m| <= SkeletonLimits' 20 m; |yaw_rad| <= 2 pi.
+  double rate_hz = 30.0;            ///< Camera rate: one skeleton list every 1/rate_hz s; in (0, 1000].
+  double latency_s = 0.0;           ///< Tracker latency: utime = capture_utime + latency; in [0, 10].
+  double noise_sigma_m = 0.0;       ///< Std dev of independent Gaussian noise per coordinate; in [0, 1].
+  std::uint64_t seed = 1;           ///< Noise seed (std::mt19937_64 + Box-Muller: the same on every platform).
+  double unit_m = 1.0;              ///< Metres per BVH length unit (1 for the shipped CMU files); > 0.
+  std::int64_t start_utime_us = 0;  ///< capture_utime of the first list.
   BvhCocoMapping mapping;
 
   /// Throws std::invalid_argument naming the field and value.

@@ -102,8 +102,8 @@ std::optional<LogEvent> LogReader::next() {
   return std::nullopt;
 }
 
-void append_log_event(std::vector<std::uint8_t>& out, std::int64_t event_number, std::int64_t timestamp_us,
-                      std::string_view channel, std::span<const std::uint8_t> data) {
+void append_log_event(std::vector<std::uint8_t>& out, std::int64_t event_number, std::int64_t timestamp_us, std::string_view channel,
+                      std::span<const std::uint8_t> data) {
   put_be(out, kLogSyncWord, 4);
   put_be(out, static_cast<std::uint64_t>(event_number), 8);
   put_be(out, static_cast<std::uint64_t>(timestamp_us), 8);
@@ -123,8 +123,8 @@ LogWriter::~LogWriter() {
 
 void LogWriter::write(std::int64_t timestamp_us, std::string_view channel, std::span<const std::uint8_t> data) {
   if (channel.empty() || channel.size() > kLogMaxChannelBytes)
-    throw std::invalid_argument("log channel '" + std::string(channel) + "' must have 1.." +
-                                std::to_string(kLogMaxChannelBytes) + " bytes");
+    throw std::invalid_argument("log channel '" + std::string(channel) + "' must have 1.." + std::to_string(kLogMaxChannelBytes) +
+                                " bytes");
   if (data.size() > 0xFFFFFFFFu) throw std::invalid_argument("log event larger than 4 GiB");
   if (file_ == nullptr) throw std::runtime_error(path_ + ": log already closed");
   buffer_.clear();
@@ -135,8 +135,7 @@ void LogWriter::write(std::int64_t timestamp_us, std::string_view channel, std::
 }
 
 void LogWriter::flush() {
-  if (file_ != nullptr && std::fflush(file_) != 0)
-    throw std::runtime_error(path_ + ": flush failed: " + std::strerror(errno));
+  if (file_ != nullptr && std::fflush(file_) != 0) throw std::runtime_error(path_ + ": flush failed: " + std::strerror(errno));
 }
 
 void LogWriter::close() {

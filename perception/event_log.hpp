@@ -39,16 +39,17 @@ struct LogEvent {
   std::int64_t timestamp_us = 0;  ///< Receipt (or publish) time, µs since the epoch.
   std::string_view channel;
   std::span<const std::uint8_t> data;
-  std::size_t offset = 0;         ///< Byte offset of the event's header in the log.
+  std::size_t offset = 0;  ///< Byte offset of the event's header in the log.
 };
 
 /// What the reader had to skip.
 struct LogReadStats {
-  std::int64_t events = 0;          ///< Valid events returned.
-  std::int64_t resyncs = 0;         ///< Corrupt headers (bad sync word, channel length 0 or > 255, lengths past the end) skipped by searching for the next sync word.
-  std::int64_t bytes_skipped = 0;   ///< Bytes passed over while resynchronising or in a truncated tail.
-  bool truncated_tail = false;      ///< The log ends inside an event (header or body).
-  std::string first_problem;        ///< e.g. "bad sync word 0x00000000 at byte 1234"; empty if none.
+  std::int64_t events = 0;  ///< Valid events returned.
+  std::int64_t resyncs =
+      0;  ///< Corrupt headers (bad sync word, channel length 0 or > 255, lengths past the end) skipped by searching for the next sync word.
+  std::int64_t bytes_skipped = 0;  ///< Bytes passed over while resynchronising or in a truncated tail.
+  bool truncated_tail = false;     ///< The log ends inside an event (header or body).
+  std::string first_problem;       ///< e.g. "bad sync word 0x00000000 at byte 1234"; empty if none.
 
   [[nodiscard]] bool clean() const { return resyncs == 0 && !truncated_tail; }
 };
@@ -74,8 +75,8 @@ class LogReader {
 };
 
 /// Appends one event in the log format to `out`.
-void append_log_event(std::vector<std::uint8_t>& out, std::int64_t event_number, std::int64_t timestamp_us,
-                      std::string_view channel, std::span<const std::uint8_t> data);
+void append_log_event(std::vector<std::uint8_t>& out, std::int64_t event_number, std::int64_t timestamp_us, std::string_view channel,
+                      std::span<const std::uint8_t> data);
 
 /// Writes a log file event by event, numbering events from 0 as lcm-logger does.
 class LogWriter {

@@ -38,8 +38,8 @@ void put(HumanCapsules& out, HumanPart part, const Capsule& c, bool bounded) {
   out.quality[static_cast<std::size_t>(part)] = bounded ? CapsuleQuality::kBounded : CapsuleQuality::kMeasured;
 }
 
-void arm(const Keypoints& kp, const HumanBodyParams& prm, const Point& neck, Coco18 shoulder, Coco18 elbow,
-         Coco18 wrist, HumanPart upper, HumanPart fore, HumanCapsules& out) {
+void arm(const Keypoints& kp, const HumanBodyParams& prm, const Point& neck, Coco18 shoulder, Coco18 elbow, Coco18 wrist, HumanPart upper,
+         HumanPart fore, HumanCapsules& out) {
   const double r = prm.arm_radius_m;
   const Point s = kp.has(shoulder) ? Point{kp.at(shoulder), 0.0} : Point{neck.p, neck.d_m + prm.half_biacromial_m};
   const bool has_wrist = kp.has(wrist);
@@ -65,15 +65,21 @@ void arm(const Keypoints& kp, const HumanBodyParams& prm, const Point& neck, Coc
 }  // namespace
 
 void HumanBodyParams::validate() const {
-  const std::pair<const char*, double> fields[] = {
-      {"chest_radius_m", chest_radius_m},       {"head_radius_m", head_radius_m},
-      {"head_half_length_m", head_half_length_m}, {"arm_radius_m", arm_radius_m},
-      {"upper_arm_length_m", upper_arm_length_m}, {"elbow_fingertip_m", elbow_fingertip_m},
-      {"hand_length_m", hand_length_m},         {"half_biacromial_m", half_biacromial_m},
-      {"half_hip_breadth_m", half_hip_breadth_m}, {"trunk_length_m", trunk_length_m},
-      {"face_to_head_centre_m", face_to_head_centre_m}, {"neck_to_head_centre_m", neck_to_head_centre_m}};
+  const std::pair<const char*, double> fields[] = {{"chest_radius_m", chest_radius_m},
+                                                   {"head_radius_m", head_radius_m},
+                                                   {"head_half_length_m", head_half_length_m},
+                                                   {"arm_radius_m", arm_radius_m},
+                                                   {"upper_arm_length_m", upper_arm_length_m},
+                                                   {"elbow_fingertip_m", elbow_fingertip_m},
+                                                   {"hand_length_m", hand_length_m},
+                                                   {"half_biacromial_m", half_biacromial_m},
+                                                   {"half_hip_breadth_m", half_hip_breadth_m},
+                                                   {"trunk_length_m", trunk_length_m},
+                                                   {"face_to_head_centre_m", face_to_head_centre_m},
+                                                   {"neck_to_head_centre_m", neck_to_head_centre_m}};
   for (const auto& [name, v] : fields)
-    if (!(std::isfinite(v) && v > 0.0)) throw std::invalid_argument(std::string(name) + " = " + std::to_string(v) + " must be finite and > 0");
+    if (!(std::isfinite(v) && v > 0.0))
+      throw std::invalid_argument(std::string(name) + " = " + std::to_string(v) + " must be finite and > 0");
   if (!(min_confidence > 0.0 && min_confidence <= 1.0))
     throw std::invalid_argument("min_confidence = " + std::to_string(min_confidence) + " must be in (0, 1]");
 }
@@ -113,8 +119,7 @@ bool human_capsules_from_skeleton(const Skeleton& skeleton, const HumanBodyParam
     const Vector3d c = 0.5 * (kp.at(Coco18::kRightEar) + kp.at(Coco18::kLeftEar));
     const Vector3d axis = c - neck.p;
     const Vector3d u = axis.norm() > 1e-6 ? Vector3d(axis.normalized()) : Vector3d::UnitZ();
-    put(out, HumanPart::kHead, segment(c - prm.head_half_length_m * u, c + prm.head_half_length_m * u, prm.head_radius_m),
-        false);
+    put(out, HumanPart::kHead, segment(c - prm.head_half_length_m * u, c + prm.head_half_length_m * u, prm.head_radius_m), false);
   } else {
     Vector3d sum = Vector3d::Zero();
     int n = 0;
@@ -134,10 +139,9 @@ bool human_capsules_from_skeleton(const Skeleton& skeleton, const HumanBodyParam
       put(out, HumanPart::kHead, sphere(neck.p, r + prm.neck_to_head_centre_m + neck.d_m), true);
   }
 
-  arm(kp, prm, neck, Coco18::kRightShoulder, Coco18::kRightElbow, Coco18::kRightWrist, HumanPart::kRightUpperArm,
-      HumanPart::kRightForearm, out);
-  arm(kp, prm, neck, Coco18::kLeftShoulder, Coco18::kLeftElbow, Coco18::kLeftWrist, HumanPart::kLeftUpperArm,
-      HumanPart::kLeftForearm, out);
+  arm(kp, prm, neck, Coco18::kRightShoulder, Coco18::kRightElbow, Coco18::kRightWrist, HumanPart::kRightUpperArm, HumanPart::kRightForearm,
+      out);
+  arm(kp, prm, neck, Coco18::kLeftShoulder, Coco18::kLeftElbow, Coco18::kLeftWrist, HumanPart::kLeftUpperArm, HumanPart::kLeftForearm, out);
   return true;
 }
 

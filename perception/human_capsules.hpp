@@ -56,19 +56,19 @@ enum class CapsuleQuality : std::uint8_t {
 /// Body dimensions behind the capsules (metres). Defaults: 95th percentile British men
 /// (the larger of men and women in every row), [pheasant].
 struct HumanBodyParams {
-  double chest_radius_m = 0.255;           ///< Bideltoid shoulder breadth 510 mm / 2 (Pheasant #17).
-  double head_radius_m = 0.1025;           ///< Head length 205 mm / 2 (Pheasant #26); covers head breadth + ears 200 mm / 2 (Pheasant #27).
-  double head_half_length_m = 0.025;       ///< Half of head height 0.25 m minus the two caps (chosen; head height not in [pheasant]).
-  double arm_radius_m = 0.060;             ///< Hand breadth 95 mm (Pheasant #29) + 25 mm glove allowance, / 2.
-  double upper_arm_length_m = 0.395;       ///< Shoulder-elbow length (Pheasant #22), for a missing elbow.
-  double elbow_fingertip_m = 0.510;        ///< Elbow-fingertip length (Pheasant #23): forearm reach.
-  double hand_length_m = 0.205;            ///< Hand length, added beyond a measured wrist (Pheasant, unverified).
-  double half_biacromial_m = 0.215;        ///< Biacromial breadth 430 mm / 2 (Pheasant #18): neck to shoulder.
-  double half_hip_breadth_m = 0.2025;      ///< Hip breadth 405 mm / 2 (Pheasant #19): hip to mid-hip.
-  double trunk_length_m = 0.60;            ///< Neck to mid-hip upper bound (chosen, generous), both hips missing.
-  double face_to_head_centre_m = 0.13;     ///< Any ear, eye or the nose to the head centre (chosen: half head length + nose).
-  double neck_to_head_centre_m = 0.30;     ///< Neck keypoint to head centre upper bound (chosen), no face points.
-  double min_confidence = 0.3;             ///< Keypoints below this count as missing; in (0, 1].
+  double chest_radius_m = 0.255;        ///< Bideltoid shoulder breadth 510 mm / 2 (Pheasant #17).
+  double head_radius_m = 0.1025;        ///< Head length 205 mm / 2 (Pheasant #26); covers head breadth + ears 200 mm / 2 (Pheasant #27).
+  double head_half_length_m = 0.025;    ///< Half of head height 0.25 m minus the two caps (chosen; head height not in [pheasant]).
+  double arm_radius_m = 0.060;          ///< Hand breadth 95 mm (Pheasant #29) + 25 mm glove allowance, / 2.
+  double upper_arm_length_m = 0.395;    ///< Shoulder-elbow length (Pheasant #22), for a missing elbow.
+  double elbow_fingertip_m = 0.510;     ///< Elbow-fingertip length (Pheasant #23): forearm reach.
+  double hand_length_m = 0.205;         ///< Hand length, added beyond a measured wrist (Pheasant, unverified).
+  double half_biacromial_m = 0.215;     ///< Biacromial breadth 430 mm / 2 (Pheasant #18): neck to shoulder.
+  double half_hip_breadth_m = 0.2025;   ///< Hip breadth 405 mm / 2 (Pheasant #19): hip to mid-hip.
+  double trunk_length_m = 0.60;         ///< Neck to mid-hip upper bound (chosen, generous), both hips missing.
+  double face_to_head_centre_m = 0.13;  ///< Any ear, eye or the nose to the head centre (chosen: half head length + nose).
+  double neck_to_head_centre_m = 0.30;  ///< Neck keypoint to head centre upper bound (chosen), no face points.
+  double min_confidence = 0.3;          ///< Keypoints below this count as missing; in (0, 1].
 
   /// Throws std::invalid_argument naming the field if a value is not finite and > 0 (or
   /// min_confidence not in (0, 1]).
@@ -87,7 +87,6 @@ struct HumanCapsules {
 /// Builds the capsules of `skeleton` into `out`. Returns false, leaving `out` unspecified, when
 /// the torso cannot be placed (no neck and no shoulder present): the person is unknown.
 /// `params` must be valid (validate()).
-[[nodiscard]] bool human_capsules_from_skeleton(const Skeleton& skeleton, const HumanBodyParams& params,
-                                                HumanCapsules& out) noexcept;
+[[nodiscard]] bool human_capsules_from_skeleton(const Skeleton& skeleton, const HumanBodyParams& params, HumanCapsules& out) noexcept;
 
 }  // namespace dynzone::perception

@@ -47,7 +47,7 @@ void PersonTracker::reset() {
 void PersonTracker::update(std::span<const safety::Capsule> people, double capture_s, double arrival_s, safety::HumanFault fault) {
   ++summary_.lists;
   if (any_list_ && !(capture_s >= newest_capture_s_) && std::isfinite(capture_s) && capture_s <= arrival_s)
-    return;   // captured before the newest list: out of order, nothing new
+    return;  // captured before the newest list: out of order, nothing new
   any_list_ = true;
   newest_arrival_s_ = arrival_s;
   if (fault == safety::HumanFault::kNone && !(std::isfinite(capture_s) && capture_s <= arrival_s))
@@ -55,7 +55,7 @@ void PersonTracker::update(std::span<const safety::Capsule> people, double captu
   const int n_people = static_cast<int>(people.size() / kNumHumanCapsules);
   if (fault == safety::HumanFault::kNone && n_people > kMaxTrackedPeople) fault = safety::HumanFault::kTooManyPeople;
   fault_ = fault;
-  if (fault != safety::HumanFault::kNone) return;   // not trusted: the tracks stay as they were
+  if (fault != safety::HumanFault::kNone) return;  // not trusted: the tracks stay as they were
 
   // Candidate pairs (distance, track, person) that the person could be, nearest first.
   struct Pair {

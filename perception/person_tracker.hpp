@@ -52,11 +52,11 @@ namespace dynzone::perception {
 inline constexpr int kMaxTrackedPeople = safety::kMaxHumanCapsules / kNumHumanCapsules;
 
 struct PersonTrackerParams {
-  double v_human_mps = 1.6;       ///< Growth of an unseen person's reach (the supervisor's v_h).
-  double gate_m = 0.3;            ///< Association slack beyond v_h × Δt: tracker noise, a person bending.
-  double forget_after_s = 0.5;    ///< See the top; > 0.
-  double r_ws_m = 0.855;          ///< The arm's workspace cylinder (paper §4.3).
-  double speed_window_s = 0.1;    ///< Speeds are measured over at least this; > 0.
+  double v_human_mps = 1.6;     ///< Growth of an unseen person's reach (the supervisor's v_h).
+  double gate_m = 0.3;          ///< Association slack beyond v_h × Δt: tracker noise, a person bending.
+  double forget_after_s = 0.5;  ///< See the top; > 0.
+  double r_ws_m = 0.855;        ///< The arm's workspace cylinder (paper §4.3).
+  double speed_window_s = 0.1;  ///< Speeds are measured over at least this; > 0.
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
 };
@@ -96,9 +96,9 @@ class PersonTracker {
  private:
   struct Track {
     std::array<safety::Capsule, kNumHumanCapsules> capsules{};
-    Eigen::Vector3d position_m = Eigen::Vector3d::Zero();   // mean of the capsule end points
-    double capture_s = 0.0;                                 // last seen
-    double surface_to_axis_m = 0.0;                         // nearest capsule surface to the base's z axis
+    Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // mean of the capsule end points
+    double capture_s = 0.0;                                // last seen
+    double surface_to_axis_m = 0.0;                        // nearest capsule surface to the base's z axis
     Eigen::Vector3d speed_anchor_m = Eigen::Vector3d::Zero();
     double speed_anchor_s = 0.0;
     double speed_mps = 0.0;

@@ -74,7 +74,7 @@ struct SkeletonList {
   std::int64_t utime_us = 0;          ///< Publish time, µs since the epoch (session clock).
   std::int64_t capture_utime_us = 0;  ///< Exposure time of the frame, same clock.
   SkeletonSource source = SkeletonSource::kUnknown;
-  std::string frame_id;               ///< Frame of every p_m, e.g. "panda_link0" (robot base).
+  std::string frame_id;  ///< Frame of every p_m, e.g. "panda_link0" (robot base).
   std::vector<Skeleton> bodies;
 };
 

@@ -8,8 +8,7 @@ namespace dynzone::perception {
 
 void SkeletonLimits::validate() const {
   if (!(max_abs_coordinate_m > 0.0 && std::isfinite(max_abs_coordinate_m)))
-    throw std::invalid_argument("max_abs_coordinate_m = " + std::to_string(max_abs_coordinate_m) +
-                                " must be finite and > 0");
+    throw std::invalid_argument("max_abs_coordinate_m = " + std::to_string(max_abs_coordinate_m) + " must be finite and > 0");
   if (max_bodies < 1) throw std::invalid_argument("max_bodies = " + std::to_string(max_bodies) + " must be >= 1");
 }
 
@@ -33,10 +32,11 @@ SkeletonCheck check_skeletons(const SkeletonList& list, const SkeletonLimits& li
 
 std::string SkeletonCheck::describe(const SkeletonLimits& limits) const {
   char text[160];
-  const std::string where = "body " + std::to_string(body) + " keypoint " + std::to_string(keypoint) + " (" +
-                            std::string(coco18_name(keypoint)) + ")";
+  const std::string where =
+      "body " + std::to_string(body) + " keypoint " + std::to_string(keypoint) + " (" + std::string(coco18_name(keypoint)) + ")";
   switch (reason) {
-    case SkeletonReject::kNone: return "valid";
+    case SkeletonReject::kNone:
+      return "valid";
     case SkeletonReject::kTooManyBodies:
       std::snprintf(text, sizeof text, "%.0f bodies exceed the limit of %d", value, limits.max_bodies);
       return text;
@@ -61,11 +61,16 @@ std::int64_t SkeletonRejectCounts::rejected() const {
 
 const char* to_string(SkeletonReject reason) {
   switch (reason) {
-    case SkeletonReject::kNone: return "ok";
-    case SkeletonReject::kTooManyBodies: return "too many bodies";
-    case SkeletonReject::kNonFinite: return "non-finite";
-    case SkeletonReject::kTooFar: return "too far";
-    case SkeletonReject::kBadConfidence: return "bad confidence";
+    case SkeletonReject::kNone:
+      return "ok";
+    case SkeletonReject::kTooManyBodies:
+      return "too many bodies";
+    case SkeletonReject::kNonFinite:
+      return "non-finite";
+    case SkeletonReject::kTooFar:
+      return "too far";
+    case SkeletonReject::kBadConfidence:
+      return "bad confidence";
   }
   return "unknown";
 }

@@ -27,11 +27,11 @@ struct SkeletonLimits {
 
 /// Why a skeleton list was rejected.
 enum class SkeletonReject : std::uint8_t {
-  kNone = 0,        ///< Valid.
-  kTooManyBodies,   ///< bodies.size() > max_bodies.
-  kNonFinite,       ///< A present keypoint (confidence > 0) has a NaN or infinite coordinate.
-  kTooFar,          ///< A present keypoint has |coordinate| > max_abs_coordinate_m.
-  kBadConfidence,   ///< A confidence is NaN or outside [0, 1].
+  kNone = 0,       ///< Valid.
+  kTooManyBodies,  ///< bodies.size() > max_bodies.
+  kNonFinite,      ///< A present keypoint (confidence > 0) has a NaN or infinite coordinate.
+  kTooFar,         ///< A present keypoint has |coordinate| > max_abs_coordinate_m.
+  kBadConfidence,  ///< A confidence is NaN or outside [0, 1].
 };
 inline constexpr int kNumSkeletonRejects = 5;
 

@@ -9,8 +9,7 @@
 namespace dynzone::perception {
 
 std::vector<std::uint8_t> encode_skeleton_list(const SkeletonList& list) {
-  if (list.frame_id.find('\0') != std::string::npos)
-    throw std::invalid_argument("skeleton list frame_id contains a NUL byte");
+  if (list.frame_id.find('\0') != std::string::npos) throw std::invalid_argument("skeleton list frame_id contains a NUL byte");
   if (list.bodies.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
     throw std::invalid_argument("skeleton list has too many bodies to encode");
   hrc::human_skeleton_list_t msg;

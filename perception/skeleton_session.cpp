@@ -15,8 +15,7 @@ std::string at_event(const LogEvent& e) {
 
 }  // namespace
 
-SkeletonSession load_skeleton_session(std::span<const std::uint8_t> log, std::string_view channel,
-                                      const SkeletonLimits& limits) {
+SkeletonSession load_skeleton_session(std::span<const std::uint8_t> log, std::string_view channel, const SkeletonLimits& limits) {
   SkeletonSession session;
   SessionLoadStats& st = session.stats;
   const auto note = [&st](const std::string& what) {

@@ -38,8 +38,10 @@ struct SkeletonSubscriber::Impl {
     const auto now = std::chrono::steady_clock::now();
     const auto bytes = lcm_message_bytes(rbuf->data, rbuf->data_size);
     SkeletonDecode d;
-    if (bytes) d = decode_skeleton_list(*bytes, decoded);
-    else d.error = "malformed datagram: liblcm reports an impossible size of " + std::to_string(rbuf->data_size) + " bytes";
+    if (bytes)
+      d = decode_skeleton_list(*bytes, decoded);
+    else
+      d.error = "malformed datagram: liblcm reports an impossible size of " + std::to_string(rbuf->data_size) + " bytes";
     SkeletonCheck check;
     if (d.ok) check = check_skeletons(decoded, limits);
     std::lock_guard lock(mutex);
@@ -51,8 +53,7 @@ struct SkeletonSubscriber::Impl {
     }
     if (!check.ok()) {
       stats.rejected.add(check.reason);
-      if (stats.first_problem.empty())
-        stats.first_problem = "message " + std::to_string(stats.received) + ": " + check.describe(limits);
+      if (stats.first_problem.empty()) stats.first_problem = "message " + std::to_string(stats.received) + ": " + check.describe(limits);
       return;
     }
     ++stats.accepted;

@@ -22,12 +22,14 @@
 namespace dynzone::perception {
 
 struct SubscriberStats {
-  std::int64_t received = 0;       ///< Messages on the channel.
-  std::int64_t accepted = 0;       ///< Valid lists.
-  std::int64_t decode_errors = 0;  ///< Did not decode (wrong fingerprint, truncated, bad length, a malformed datagram of impossible size: lcm_datagram.hpp).
-  SkeletonRejectCounts rejected;   ///< Decoded but failed check_skeletons().
-  std::string first_problem;       ///< First dropped message, described; empty if none.
-  std::int64_t receive_drops = -1; ///< Datagrams the kernel dropped on the bus's port (udp_receive_drops(), read by stats()); -1: not measurable.
+  std::int64_t received = 0;  ///< Messages on the channel.
+  std::int64_t accepted = 0;  ///< Valid lists.
+  std::int64_t decode_errors =
+      0;  ///< Did not decode (wrong fingerprint, truncated, bad length, a malformed datagram of impossible size: lcm_datagram.hpp).
+  SkeletonRejectCounts rejected;  ///< Decoded but failed check_skeletons().
+  std::string first_problem;      ///< First dropped message, described; empty if none.
+  std::int64_t receive_drops =
+      -1;  ///< Datagrams the kernel dropped on the bus's port (udp_receive_drops(), read by stats()); -1: not measurable.
 };
 
 class SkeletonSubscriber {

@@ -36,7 +36,7 @@ struct BulletPanda::Impl {
   explicit Impl(const Model& m) : model(m), body(kNumJoints, 1.0, btVector3(1, 1, 1), true, false) {
     body.setBaseWorldTransform(btTransform::getIdentity());
     // Bullet's link frame is the link's principal-axes frame at its centre of mass.
-    Eigen::Matrix3d R_parent = Eigen::Matrix3d::Identity();   // base: its own frame, "CoM" at the origin
+    Eigen::Matrix3d R_parent = Eigen::Matrix3d::Identity();  // base: its own frame, "CoM" at the origin
     Eigen::Vector3d com_parent = Eigen::Vector3d::Zero();
     for (int i = 0; i < kNumJoints; ++i) {
       const Joint& joint = m.joints[i];
@@ -98,8 +98,8 @@ Vector7d BulletPanda::forward_dynamics(const Vector7d& tau_motor_Nm) {
   // Bullet's ABA adds qdd * dt to the joint velocities; with dt = 1 the change is qdd itself.
   const Vector7d qd0 = impl_->qd();
   impl_->apply(tau_motor_Nm);
-  impl_->body.computeAccelerationsArticulatedBodyAlgorithmMultiDof(1.0, impl_->scratch_r, impl_->scratch_v,
-                                                                   impl_->scratch_m, false, false, false);
+  impl_->body.computeAccelerationsArticulatedBodyAlgorithmMultiDof(1.0, impl_->scratch_r, impl_->scratch_v, impl_->scratch_m, false, false,
+                                                                   false);
   const Vector7d qdd = impl_->qd() - qd0;
   for (int i = 0; i < kNumJoints; ++i) impl_->body.setJointVel(i, qd0[i]);
   return qdd;
@@ -107,8 +107,8 @@ Vector7d BulletPanda::forward_dynamics(const Vector7d& tau_motor_Nm) {
 
 void BulletPanda::step(const Vector7d& tau_motor_Nm, double dt_s) {
   impl_->apply(tau_motor_Nm);
-  impl_->body.computeAccelerationsArticulatedBodyAlgorithmMultiDof(dt_s, impl_->scratch_r, impl_->scratch_v,
-                                                                   impl_->scratch_m, false, false, false);
+  impl_->body.computeAccelerationsArticulatedBodyAlgorithmMultiDof(dt_s, impl_->scratch_r, impl_->scratch_v, impl_->scratch_m, false, false,
+                                                                   false);
   impl_->body.stepPositionsMultiDof(dt_s);
 }
 

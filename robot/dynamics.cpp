@@ -34,7 +34,7 @@ template <typename T>
 Vector7<T> inverse_dynamics(const Model& model, const Vector7<T>& q, const Vector7<T>& qd, const Vector7<T>& qdd,
                             const DynamicsTerms& terms) {
   std::array<T, kNumJoints> c, s;
-  std::array<Vec3<T>, kNumJoints> F, N;   // net force and moment on each link, link frame
+  std::array<Vec3<T>, kNumJoints> F, N;  // net force and moment on each link, link frame
 
   // Forward pass: link velocities and accelerations in link coordinates. The base accelerates
   // upwards at -g, which adds gravity to every link (Luh, Walker, Paul).
@@ -46,7 +46,7 @@ Vector7<T> inverse_dynamics(const Model& model, const Vector7<T>& q, const Vecto
     const Joint& joint = model.joints[i];
     const Vec3<T> p = joint.p_ParentChild_m.template cast<T>();
     const Vec3<T> qd_i(T(0.0), T(0.0), terms.velocity ? qd[i] : T(0.0));
-    const Vec3<T> w_parent = w;   // stays zero without the velocity terms
+    const Vec3<T> w_parent = w;  // stays zero without the velocity terms
     // Origin acceleration of link i, from the parent's motion.
     a = to_child(joint, c[i], s[i], Vec3<T>(a + dw.cross(p) + w_parent.cross(w_parent.cross(p))));
     const Vec3<T> w_in_child = to_child(joint, c[i], s[i], w_parent);
@@ -64,7 +64,7 @@ Vector7<T> inverse_dynamics(const Model& model, const Vector7<T>& q, const Vecto
 
   // Backward pass: forces and moments transmitted to the parent, projected on the joint axes.
   Vector7<T> tau;
-  Vec3<T> f = Vec3<T>::Zero(), n = Vec3<T>::Zero();   // exerted on link i by link i + 1, link i frame
+  Vec3<T> f = Vec3<T>::Zero(), n = Vec3<T>::Zero();  // exerted on link i by link i + 1, link i frame
   for (int i = kNumJoints - 1; i >= 0; --i) {
     const Vec3<T> com = model.links[i].p_LinkCom_m.template cast<T>();
     Vec3<T> n_i = N[i] + com.cross(F[i]) + n;
@@ -97,9 +97,7 @@ Vector7d coriolis_torque(const Model& model, const Vector7d& q, const Vector7d& 
   return inverse_dynamics<double>(model, q, qd, Vector7d::Zero(), DynamicsTerms{false, true, false});
 }
 
-double kinetic_energy_J(const Model& model, const Vector7d& q, const Vector7d& qd) {
-  return 0.5 * qd.dot(mass_matrix(model, q) * qd);
-}
+double kinetic_energy_J(const Model& model, const Vector7d& q, const Vector7d& qd) { return 0.5 * qd.dot(mass_matrix(model, q) * qd); }
 
 double potential_energy_J(const Model& model, const Vector7d& q) {
   const LinkPoses poses = forward_kinematics(model, q);
@@ -111,10 +109,10 @@ double potential_energy_J(const Model& model, const Vector7d& q) {
   return V;
 }
 
-template Vector7<double> inverse_dynamics<double>(const Model&, const Vector7<double>&, const Vector7<double>&,
-                                                  const Vector7<double>&, const DynamicsTerms&);
-template Vector7<Dual> inverse_dynamics<Dual>(const Model&, const Vector7<Dual>&, const Vector7<Dual>&,
-                                              const Vector7<Dual>&, const DynamicsTerms&);
+template Vector7<double> inverse_dynamics<double>(const Model&, const Vector7<double>&, const Vector7<double>&, const Vector7<double>&,
+                                                  const DynamicsTerms&);
+template Vector7<Dual> inverse_dynamics<Dual>(const Model&, const Vector7<Dual>&, const Vector7<Dual>&, const Vector7<Dual>&,
+                                              const DynamicsTerms&);
 template Vector7<double> friction_torque<double>(const Model&, const Vector7<double>&);
 template Vector7<Dual> friction_torque<Dual>(const Model&, const Vector7<Dual>&);
 

@@ -24,9 +24,9 @@ using Dual = Eigen::AutoDiffScalar<Eigen::Matrix<double, 1, 1>>;
 
 /// Which terms of eq. (8) to include. The default is all of them: the torque a drive must deliver.
 struct DynamicsTerms {
-  bool gravity = true;    ///< g(q)
-  bool velocity = true;   ///< C(q, qd) qd (Coriolis and centrifugal)
-  bool friction = true;   ///< tau_f(qd)
+  bool gravity = true;   ///< g(q)
+  bool velocity = true;  ///< C(q, qd) qd (Coriolis and centrifugal)
+  bool friction = true;  ///< tau_f(qd)
 };
 
 /// Joint torques [Nm] for positions q [rad], velocities qd [rad/s], accelerations qdd [rad/s^2].

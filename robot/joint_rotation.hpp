@@ -26,10 +26,14 @@ void sin_cos(const T& x, T& s, T& c) {
 template <typename T>
 [[gnu::always_inline]] inline Vec3<T> fixed_to_child(const Joint& joint, const Vec3<T>& v) {
   switch (joint.rotation) {
-    case Joint::Rotation::kIdentity: return v;
-    case Joint::Rotation::kRotXPlus90: return Vec3<T>(v.x(), v.z(), -v.y());
-    case Joint::Rotation::kRotXMinus90: return Vec3<T>(v.x(), -v.z(), v.y());
-    case Joint::Rotation::kGeneral: break;
+    case Joint::Rotation::kIdentity:
+      return v;
+    case Joint::Rotation::kRotXPlus90:
+      return Vec3<T>(v.x(), v.z(), -v.y());
+    case Joint::Rotation::kRotXMinus90:
+      return Vec3<T>(v.x(), -v.z(), v.y());
+    case Joint::Rotation::kGeneral:
+      break;
   }
   return joint.R_ParentChild.transpose().template cast<T>() * v;
 }
@@ -37,10 +41,14 @@ template <typename T>
 template <typename T>
 [[gnu::always_inline]] inline Vec3<T> fixed_to_parent(const Joint& joint, const Vec3<T>& v) {
   switch (joint.rotation) {
-    case Joint::Rotation::kIdentity: return v;
-    case Joint::Rotation::kRotXPlus90: return Vec3<T>(v.x(), -v.z(), v.y());
-    case Joint::Rotation::kRotXMinus90: return Vec3<T>(v.x(), v.z(), -v.y());
-    case Joint::Rotation::kGeneral: break;
+    case Joint::Rotation::kIdentity:
+      return v;
+    case Joint::Rotation::kRotXPlus90:
+      return Vec3<T>(v.x(), -v.z(), v.y());
+    case Joint::Rotation::kRotXMinus90:
+      return Vec3<T>(v.x(), v.z(), -v.y());
+    case Joint::Rotation::kGeneral:
+      break;
   }
   return joint.R_ParentChild.template cast<T>() * v;
 }
@@ -48,8 +56,8 @@ template <typename T>
 /// R^T v for the joint rotation R = R_ParentChild * Rz(q): the parent vector in child coordinates.
 template <typename T>
 [[gnu::always_inline]] inline Vec3<T> to_child(const Joint& joint, const T& c, const T& s, const Vec3<T>& v_parent) {
-  const Vec3<T> u = fixed_to_child(joint, v_parent);   // into the joint frame at q = 0
-  return Vec3<T>(c * u.x() + s * u.y(), -s * u.x() + c * u.y(), u.z());   // Rz(q)^T u
+  const Vec3<T> u = fixed_to_child(joint, v_parent);                     // into the joint frame at q = 0
+  return Vec3<T>(c * u.x() + s * u.y(), -s * u.x() + c * u.y(), u.z());  // Rz(q)^T u
 }
 
 /// R v for R = R_ParentChild * Rz(q): a child vector in parent coordinates.

@@ -28,8 +28,7 @@ LinkPoses forward_kinematics(const Model& model, const Vector7d& q_rad) {
   return poses;
 }
 
-void forward_kinematics(const Model& model, const Vector7d& q_rad, const Vector7d& qd_radps, LinkPoses& poses,
-                        LinkVelocities& velocities) {
+void forward_kinematics(const Model& model, const Vector7d& q_rad, const Vector7d& qd_radps, LinkPoses& poses, LinkVelocities& velocities) {
   poses = forward_kinematics(model, q_rad);
   velocities.w_Base_radps[0].setZero();
   velocities.v_BaseOrigin_Base_mps[0].setZero();
@@ -41,8 +40,7 @@ void forward_kinematics(const Model& model, const Vector7d& q_rad, const Vector7
   }
 }
 
-Eigen::Matrix<double, 6, kNumJoints> point_jacobian(const Model&, const LinkPoses& poses, int link,
-                                                    const Eigen::Vector3d& p_Link_m) {
+Eigen::Matrix<double, 6, kNumJoints> point_jacobian(const Model&, const LinkPoses& poses, int link, const Eigen::Vector3d& p_Link_m) {
   Eigen::Matrix<double, 6, kNumJoints> J = Eigen::Matrix<double, 6, kNumJoints>::Zero();
   const Eigen::Vector3d p_Base = poses.X_BaseLink[link] * p_Link_m;
   for (int j = 1; j <= link; ++j) {
@@ -53,8 +51,7 @@ Eigen::Matrix<double, 6, kNumJoints> point_jacobian(const Model&, const LinkPose
   return J;
 }
 
-Eigen::Vector3d point_velocity(const LinkPoses& poses, const LinkVelocities& velocities, int link,
-                               const Eigen::Vector3d& p_Link_m) {
+Eigen::Vector3d point_velocity(const LinkPoses& poses, const LinkVelocities& velocities, int link, const Eigen::Vector3d& p_Link_m) {
   const Eigen::Vector3d r = poses.X_BaseLink[link].linear() * p_Link_m;
   return velocities.v_BaseOrigin_Base_mps[link] + velocities.w_Base_radps[link].cross(r);
 }

@@ -34,18 +34,15 @@ using RobotCapsules = std::array<CapsulePose, kNumCapsules>;
 LinkPoses forward_kinematics(const Model& model, const Vector7d& q_rad);
 
 /// Link poses and velocities for joint positions q and velocities qd.
-void forward_kinematics(const Model& model, const Vector7d& q_rad, const Vector7d& qd_radps, LinkPoses& poses,
-                        LinkVelocities& velocities);
+void forward_kinematics(const Model& model, const Vector7d& q_rad, const Vector7d& qd_radps, LinkPoses& poses, LinkVelocities& velocities);
 
 /// Geometric Jacobian of a point p rigidly attached to link `link` (0..7), p given in that link's
 /// frame: rows 0..2 map qd to the point's linear velocity, rows 3..5 to the link's angular
 /// velocity, both in the base frame. Columns of joints beyond `link` are zero.
-Eigen::Matrix<double, 6, kNumJoints> point_jacobian(const Model& model, const LinkPoses& poses, int link,
-                                                    const Eigen::Vector3d& p_Link_m);
+Eigen::Matrix<double, 6, kNumJoints> point_jacobian(const Model& model, const LinkPoses& poses, int link, const Eigen::Vector3d& p_Link_m);
 
 /// Linear velocity [m/s], in the base frame, of a point fixed to `link`, given in the link frame.
-Eigen::Vector3d point_velocity(const LinkPoses& poses, const LinkVelocities& velocities, int link,
-                               const Eigen::Vector3d& p_Link_m);
+Eigen::Vector3d point_velocity(const LinkPoses& poses, const LinkVelocities& velocities, int link, const Eigen::Vector3d& p_Link_m);
 
 /// The model's capsules placed at the given link poses.
 RobotCapsules robot_capsules(const Model& model, const LinkPoses& poses);

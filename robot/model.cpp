@@ -24,9 +24,7 @@ std::string fmt(double v) {
   return s.str();
 }
 
-[[noreturn]] void fail(const std::string& file, const std::string& what) {
-  throw std::runtime_error("'" + file + "': " + what);
-}
+[[noreturn]] void fail(const std::string& file, const std::string& what) { throw std::runtime_error("'" + file + "': " + what); }
 
 /// Reads the YAML parameter file strictly: every key must be known, every expected key present.
 class ParamsReader {
@@ -90,8 +88,8 @@ void check_inertia(const std::string& file, const std::string& link, const Eigen
     fail(file, "link '" + link + "' inertia is not positive definite (smallest principal moment " + fmt(l.minCoeff()) + " kg m^2)");
   const double tol = 1e-12;
   if (l[0] + l[1] < l[2] - tol || l[0] + l[2] < l[1] - tol || l[1] + l[2] < l[0] - tol)
-    fail(file, "link '" + link + "' inertia violates the triangle inequality (principal moments " + fmt(l[0]) + ", " +
-                   fmt(l[1]) + ", " + fmt(l[2]) + " kg m^2)");
+    fail(file, "link '" + link + "' inertia violates the triangle inequality (principal moments " + fmt(l[0]) + ", " + fmt(l[1]) + ", " +
+                   fmt(l[2]) + " kg m^2)");
 }
 
 void read_params(const ParamsReader& r, Model& m, const std::vector<std::string>& link_names) {
@@ -120,7 +118,8 @@ void read_params(const ParamsReader& r, Model& m, const std::vector<std::string>
   for (int i = 0; i < kNumJoints; ++i) {
     const std::string j = "[" + std::to_string(i) + "]";
     if (!(L.q_min_rad[i] < L.q_max_rad[i]))
-      fail(file, "limits out of order: q_min_rad" + j + " = " + fmt(L.q_min_rad[i]) + " must be < q_max_rad" + j + " = " + fmt(L.q_max_rad[i]));
+      fail(file,
+           "limits out of order: q_min_rad" + j + " = " + fmt(L.q_min_rad[i]) + " must be < q_max_rad" + j + " = " + fmt(L.q_max_rad[i]));
     const std::pair<const char*, double> positive[] = {{"qd_max_radps", L.qd_max_radps[i]},
                                                        {"qdd_max_radps2", L.qdd_max_radps2[i]},
                                                        {"qddd_max_radps3", L.qddd_max_radps3[i]},
@@ -147,16 +146,18 @@ void read_params(const ParamsReader& r, Model& m, const std::vector<std::string>
   m.friction.phi3_radps = r.vector<kNumJoints>(r.node(fr, "phi3_radps", "friction."), "friction.phi3_radps");
   m.friction.update_offset();
   for (int i = 0; i < kNumJoints; ++i) {
-    if (m.friction.phi1_Nm[i] < 0.0) fail(file, "friction.phi1_Nm[" + std::to_string(i) + "] = " + fmt(m.friction.phi1_Nm[i]) + " must be >= 0");
-    if (m.friction.phi2_sprad[i] < 0.0) fail(file, "friction.phi2_sprad[" + std::to_string(i) + "] = " + fmt(m.friction.phi2_sprad[i]) + " must be >= 0");
+    if (m.friction.phi1_Nm[i] < 0.0)
+      fail(file, "friction.phi1_Nm[" + std::to_string(i) + "] = " + fmt(m.friction.phi1_Nm[i]) + " must be >= 0");
+    if (m.friction.phi2_sprad[i] < 0.0)
+      fail(file, "friction.phi2_sprad[" + std::to_string(i) + "] = " + fmt(m.friction.phi2_sprad[i]) + " must be >= 0");
     const std::pair<const char*, std::pair<double, double>> bounded[] = {
         {"phi1_Nm", {m.friction.phi1_Nm[i], P::kFrictionMax_Nm}},
         {"phi2_sprad", {m.friction.phi2_sprad[i], P::kFrictionSlopeMax_sprad}},
         {"phi3_radps", {std::abs(m.friction.phi3_radps[i]), P::kFrictionShiftMax_radps}}};
     for (const auto& [name, v] : bounded)
       if (v.first > v.second)
-        fail(file, std::string("friction.") + name + "[" + std::to_string(i) + "] = " + fmt(v.first) +
-                       " exceeds the plausible " + fmt(v.second) + " (magnitude; docs/parameters.md)");
+        fail(file, std::string("friction.") + name + "[" + std::to_string(i) + "] = " + fmt(v.first) + " exceeds the plausible " +
+                       fmt(v.second) + " (magnitude; docs/parameters.md)");
   }
 
   const YAML::Node caps = r.node(r.root(), "capsules", "");
@@ -210,8 +211,7 @@ double Model::total_mass_kg() const {
 }
 
 bool Model::within_position_limits(const Vector7d& q_rad) const {
-  return q_rad.allFinite() && (q_rad.array() >= limits.q_min_rad.array()).all() &&
-         (q_rad.array() <= limits.q_max_rad.array()).all();
+  return q_rad.allFinite() && (q_rad.array() >= limits.q_min_rad.array()).all() && (q_rad.array() <= limits.q_max_rad.array()).all();
 }
 
 namespace {
@@ -238,8 +238,8 @@ Model model_from(const detail::UrdfChain& chain, const std::string& urdf_path, c
   int revolute = 0;
   for (const auto& j : chain.joints) revolute += (j.type == "revolute") ? 1 : 0;
   if (revolute != kNumJoints)
-    fail(urdf_path, "expected " + std::to_string(kNumJoints) + " revolute joints in the chain from '" + chain.root_link +
-                        "', found " + std::to_string(revolute));
+    fail(urdf_path, "expected " + std::to_string(kNumJoints) + " revolute joints in the chain from '" + chain.root_link + "', found " +
+                        std::to_string(revolute));
   for (int i = 0; i < kNumJoints; ++i) {
     const detail::UrdfJoint& j = chain.joints[i];
     if (j.type != "revolute")
@@ -258,8 +258,8 @@ Model model_from(const detail::UrdfChain& chain, const std::string& urdf_path, c
     const detail::UrdfLink& l = chain.links[i + 1];
     if (!l.has_inertial) fail(urdf_path, "link '" + l.name + "' has no <inertial>");
     if (!(l.mass >= P::kLinkMassMin_kg && l.mass <= P::kLinkMassMax_kg))
-      fail(urdf_path, "link '" + l.name + "' mass = " + fmt(l.mass) +
-                          " kg must lie in [" + fmt(P::kLinkMassMin_kg) + ", " + fmt(P::kLinkMassMax_kg) + "] kg");
+      fail(urdf_path, "link '" + l.name + "' mass = " + fmt(l.mass) + " kg must lie in [" + fmt(P::kLinkMassMin_kg) + ", " +
+                          fmt(P::kLinkMassMax_kg) + "] kg");
     if (!l.I_inertial.allFinite()) fail(urdf_path, "link '" + l.name + "' inertia is not finite");
     check_inertia(urdf_path, l.name, l.I_inertial);
     if (const double largest = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(l.I_inertial).eigenvalues().maxCoeff();
@@ -276,10 +276,12 @@ Model model_from(const detail::UrdfChain& chain, const std::string& urdf_path, c
     const detail::UrdfJoint& j = chain.joints[k];
     if (j.type != "fixed") fail(urdf_path, "joint '" + j.name + "' after joint 7 must be fixed, is " + j.type);
     if (j.X_ParentChild.translation().stableNorm() > RobotFileLimits::kJointOffsetMax_m)
-      fail(urdf_path, "joint '" + j.name + "' <origin> is " + fmt(j.X_ParentChild.translation().stableNorm()) + " m from its parent link, more than the plausible " +
-                          fmt(RobotFileLimits::kJointOffsetMax_m) + " m");
-    if (k == kNumJoints) m.X_Link7Flange = j.X_ParentChild;
-    else m.X_Link7Flange = m.X_Link7Flange * j.X_ParentChild;
+      fail(urdf_path, "joint '" + j.name + "' <origin> is " + fmt(j.X_ParentChild.translation().stableNorm()) +
+                          " m from its parent link, more than the plausible " + fmt(RobotFileLimits::kJointOffsetMax_m) + " m");
+    if (k == kNumJoints)
+      m.X_Link7Flange = j.X_ParentChild;
+    else
+      m.X_Link7Flange = m.X_Link7Flange * j.X_ParentChild;
   }
 
   std::vector<std::string> link_names;
@@ -291,15 +293,14 @@ Model model_from(const detail::UrdfChain& chain, const std::string& urdf_path, c
   for (int i = 0; i < kNumJoints; ++i) {
     const detail::UrdfJoint& j = chain.joints[i];
     if (!j.has_limits) fail(urdf_path, "joint '" + j.name + "' has no <limit>");
-    const std::pair<const char*, std::pair<double, double>> pairs[] = {
-        {"lower", {j.lower, m.limits.q_min_rad[i]}},
-        {"upper", {j.upper, m.limits.q_max_rad[i]}},
-        {"velocity", {j.velocity, m.limits.qd_max_radps[i]}},
-        {"effort", {j.effort, m.limits.tau_max_Nm[i]}}};
+    const std::pair<const char*, std::pair<double, double>> pairs[] = {{"lower", {j.lower, m.limits.q_min_rad[i]}},
+                                                                       {"upper", {j.upper, m.limits.q_max_rad[i]}},
+                                                                       {"velocity", {j.velocity, m.limits.qd_max_radps[i]}},
+                                                                       {"effort", {j.effort, m.limits.tau_max_Nm[i]}}};
     for (const auto& [attr, v] : pairs)
       if (std::abs(v.first - v.second) > 1e-9)
-        fail(urdf_path, "joint '" + j.name + "' <limit " + attr + "=\"" + fmt(v.first) + "\"> disagrees with '" +
-                            params_path + "' (" + fmt(v.second) + ")");
+        fail(urdf_path, "joint '" + j.name + "' <limit " + attr + "=\"" + fmt(v.first) + "\"> disagrees with '" + params_path + "' (" +
+                            fmt(v.second) + ")");
   }
   return m;
 }

@@ -55,8 +55,8 @@ struct Joint {
   enum class Rotation { kGeneral, kIdentity, kRotXPlus90, kRotXMinus90 };
 
   std::string name;
-  Eigen::Matrix3d R_ParentChild;     ///< Rotation of the child frame in the parent frame at q = 0.
-  Eigen::Vector3d p_ParentChild_m;   ///< Child origin in the parent frame [m].
+  Eigen::Matrix3d R_ParentChild;    ///< Rotation of the child frame in the parent frame at q = 0.
+  Eigen::Vector3d p_ParentChild_m;  ///< Child origin in the parent frame [m].
   Rotation rotation = Rotation::kGeneral;
 
   /// Sets `rotation` from R_ParentChild (exact to 1e-12).
@@ -67,15 +67,15 @@ struct Joint {
 struct LinkInertia {
   std::string name;
   double mass_kg = 0.0;
-  Eigen::Vector3d p_LinkCom_m = Eigen::Vector3d::Zero();          ///< Centre of mass [m].
-  Eigen::Matrix3d I_Com_kgm2 = Eigen::Matrix3d::Zero();           ///< Barycentric inertia, link axes.
+  Eigen::Vector3d p_LinkCom_m = Eigen::Vector3d::Zero();  ///< Centre of mass [m].
+  Eigen::Matrix3d I_Com_kgm2 = Eigen::Matrix3d::Zero();   ///< Barycentric inertia, link axes.
 };
 
 /// A capsule (sphere-swept segment) rigidly attached to a link: end points a, b in the link frame
 /// and the radius r_v that encloses the link geometry (paper Fig. 1).
 struct CapsuleSpec {
   std::string name;
-  int link = 0;                      ///< 0 = base, 1..7 = moving links.
+  int link = 0;  ///< 0 = base, 1..7 = moving links.
   Eigen::Vector3d a_Link_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d b_Link_m = Eigen::Vector3d::Zero();
   double radius_m = 0.0;
@@ -85,7 +85,7 @@ class Model {
  public:
   std::string name;
   std::array<Joint, kNumJoints> joints;
-  std::array<LinkInertia, kNumJoints> links;   ///< links[i] is link i + 1.
+  std::array<LinkInertia, kNumJoints> links;  ///< links[i] is link i + 1.
   Eigen::Isometry3d X_Link7Flange = Eigen::Isometry3d::Identity();
   Eigen::Vector3d gravity_Base_mps2{0.0, 0.0, -9.80665};
   JointLimits limits;
@@ -104,27 +104,27 @@ class Model {
 /// limits") gives the reason for each; load_model() refuses a file that breaks one, naming the
 /// file, the field and the value.
 struct RobotFileLimits {
-  static constexpr double kGravityMin_mps2 = 9.7;            ///< |gravity_mps2| lower bound.
-  static constexpr double kGravityMax_mps2 = 9.9;            ///< |gravity_mps2| upper bound.
-  static constexpr double kGravityMaxTilt_deg = 5.0;         ///< Angle between gravity and -z of the base.
-  static constexpr double kJointRangeMax_rad = 6.3;          ///< |q_min|, |q_max| (one turn each way).
-  static constexpr double kVelocityMax_radps = 10.0;         ///< qd_max.
-  static constexpr double kAccelerationMax_radps2 = 100.0;   ///< qdd_max.
-  static constexpr double kJerkMax_radps3 = 1e5;             ///< qddd_max.
-  static constexpr double kTorqueMax_Nm = 1000.0;            ///< tau_max.
-  static constexpr double kFrictionMax_Nm = 100.0;           ///< phi1.
-  static constexpr double kFrictionSlopeMax_sprad = 1000.0;  ///< phi2.
-  static constexpr double kFrictionShiftMax_radps = 10.0;    ///< |phi3|.
-  static constexpr double kCapsuleRadiusMin_m = 0.01;        ///< radius_m lower bound.
-  static constexpr double kCapsuleRadiusMax_m = 0.5;         ///< radius_m upper bound.
-  static constexpr double kCapsuleEndMax_m = 1.0;            ///< |a_m|, |b_m| in the link frame.
-  static constexpr double kJointOffsetMax_m = 1.0;           ///< |URDF joint origin xyz|.
-  static constexpr double kLinkMassMin_kg = 0.01;            ///< URDF link mass lower bound.
-  static constexpr double kLinkMassMax_kg = 100.0;           ///< URDF link mass upper bound.
-  static constexpr double kComOffsetMax_m = 1.0;             ///< |URDF inertial origin xyz|.
-  static constexpr double kInertiaMax_kgm2 = 10.0;           ///< Largest principal moment.
-  static constexpr double kFileMaxBytes = 16.0 * 1024 * 1024; ///< URDF and parameter file size.
-  static constexpr int kUrdfMaxDepth = 32;                   ///< XML element nesting (the Panda's is 4).
+  static constexpr double kGravityMin_mps2 = 9.7;              ///< |gravity_mps2| lower bound.
+  static constexpr double kGravityMax_mps2 = 9.9;              ///< |gravity_mps2| upper bound.
+  static constexpr double kGravityMaxTilt_deg = 5.0;           ///< Angle between gravity and -z of the base.
+  static constexpr double kJointRangeMax_rad = 6.3;            ///< |q_min|, |q_max| (one turn each way).
+  static constexpr double kVelocityMax_radps = 10.0;           ///< qd_max.
+  static constexpr double kAccelerationMax_radps2 = 100.0;     ///< qdd_max.
+  static constexpr double kJerkMax_radps3 = 1e5;               ///< qddd_max.
+  static constexpr double kTorqueMax_Nm = 1000.0;              ///< tau_max.
+  static constexpr double kFrictionMax_Nm = 100.0;             ///< phi1.
+  static constexpr double kFrictionSlopeMax_sprad = 1000.0;    ///< phi2.
+  static constexpr double kFrictionShiftMax_radps = 10.0;      ///< |phi3|.
+  static constexpr double kCapsuleRadiusMin_m = 0.01;          ///< radius_m lower bound.
+  static constexpr double kCapsuleRadiusMax_m = 0.5;           ///< radius_m upper bound.
+  static constexpr double kCapsuleEndMax_m = 1.0;              ///< |a_m|, |b_m| in the link frame.
+  static constexpr double kJointOffsetMax_m = 1.0;             ///< |URDF joint origin xyz|.
+  static constexpr double kLinkMassMin_kg = 0.01;              ///< URDF link mass lower bound.
+  static constexpr double kLinkMassMax_kg = 100.0;             ///< URDF link mass upper bound.
+  static constexpr double kComOffsetMax_m = 1.0;               ///< |URDF inertial origin xyz|.
+  static constexpr double kInertiaMax_kgm2 = 10.0;             ///< Largest principal moment.
+  static constexpr double kFileMaxBytes = 16.0 * 1024 * 1024;  ///< URDF and parameter file size.
+  static constexpr int kUrdfMaxDepth = 32;                     ///< XML element nesting (the Panda's is 4).
 };
 
 /// Loads the model from a URDF (kinematics and inertia; read with urdfdom) and a YAML parameter

@@ -22,12 +22,12 @@ namespace dynzone::robot {
 
 enum class PlantFault {
   kNone,
-  kStatusStale,        ///< The newest status is older than the plant's limit: state unknown, the robot stops.
-  kDriverLost,         ///< No status for so long that the driver is taken to be gone. Ends the session.
-  kRobotError,         ///< The robot reports a mode other than moving under control (reflex, user stop, ...). Ends the session.
-  kDriverRestarted,    ///< The robot's clock went back: a driver that restarted. Ends the session.
-  kForeignCommander,   ///< Commands this session did not send appeared on the command channel. Ends the session.
-  kOffReference,       ///< The measured position is further from the reference than the plant allows. Ends the session.
+  kStatusStale,       ///< The newest status is older than the plant's limit: state unknown, the robot stops.
+  kDriverLost,        ///< No status for so long that the driver is taken to be gone. Ends the session.
+  kRobotError,        ///< The robot reports a mode other than moving under control (reflex, user stop, ...). Ends the session.
+  kDriverRestarted,   ///< The robot's clock went back: a driver that restarted. Ends the session.
+  kForeignCommander,  ///< Commands this session did not send appeared on the command channel. Ends the session.
+  kOffReference,      ///< The measured position is further from the reference than the plant allows. Ends the session.
 };
 const char* to_string(PlantFault fault);
 /// True for the faults that end the session.
@@ -35,9 +35,9 @@ bool ends_session(PlantFault fault);
 
 /// The plant's state at one control step.
 struct PlantReading {
-  JointState measured;                  ///< q and qd; NaN when the plant cannot vouch for them.
-  Vector7d tau_Nm = Vector7d::Zero();   ///< The joint torque of the step: commanded (in process) or measured (tau_J of a real robot).
-  bool tau_clamped = false;             ///< The commanded torque was clamped to its limit (in process).
+  JointState measured;                 ///< q and qd; NaN when the plant cannot vouch for them.
+  Vector7d tau_Nm = Vector7d::Zero();  ///< The joint torque of the step: commanded (in process) or measured (tau_J of a real robot).
+  bool tau_clamped = false;            ///< The commanded torque was clamped to its limit (in process).
   PlantFault fault = PlantFault::kNone;
 };
 

@@ -15,16 +15,14 @@ void TrackingControllerParams::validate() const {
     throw std::invalid_argument("damping_ratio = " + std::to_string(damping_ratio) + " must be > 0");
 }
 
-TrackingController::TrackingController(const Model& model, const TrackingControllerParams& params)
-    : model_(model), params_(params) {
+TrackingController::TrackingController(const Model& model, const TrackingControllerParams& params) : model_(model), params_(params) {
   params_.validate();
   kp_per_s2_ = params_.natural_frequency_radps * params_.natural_frequency_radps;
   kd_per_s_ = 2.0 * params_.damping_ratio * params_.natural_frequency_radps;
 }
 
 TrackingCommand TrackingController::torque(const JointState& ref, const Vector7d& q_rad, const Vector7d& qd_radps) const {
-  const Vector7d qdd_cmd =
-      ref.qdd_radps2 + kd_per_s_ * (ref.qd_radps - qd_radps) + kp_per_s2_ * (ref.q_rad - q_rad);
+  const Vector7d qdd_cmd = ref.qdd_radps2 + kd_per_s_ * (ref.qd_radps - qd_radps) + kp_per_s2_ * (ref.q_rad - q_rad);
   TrackingCommand out;
   out.tau_Nm = inverse_dynamics<double>(model_, q_rad, qd_radps, qdd_cmd);
   if (params_.clamp_to_limits) {

@@ -24,9 +24,9 @@
 namespace dynzone::robot {
 
 struct TrackingControllerParams {
-  double natural_frequency_radps = 60.0;   ///< w of the error dynamics [rad/s]; > 0.
-  double damping_ratio = 1.0;              ///< zeta; > 0 (1 = critically damped).
-  bool clamp_to_limits = true;             ///< Clamp the motor torque to +-tau_max.
+  double natural_frequency_radps = 60.0;  ///< w of the error dynamics [rad/s]; > 0.
+  double damping_ratio = 1.0;             ///< zeta; > 0 (1 = critically damped).
+  bool clamp_to_limits = true;            ///< Clamp the motor torque to +-tau_max.
 
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
@@ -34,8 +34,8 @@ struct TrackingControllerParams {
 
 /// The result of one control step.
 struct TrackingCommand {
-  Vector7d tau_Nm = Vector7d::Zero();   ///< Motor torque to apply over the next step.
-  bool clamped = false;                 ///< Some joint's torque was clamped to its limit.
+  Vector7d tau_Nm = Vector7d::Zero();  ///< Motor torque to apply over the next step.
+  bool clamped = false;                ///< Some joint's torque was clamped to its limit.
 };
 
 class TrackingController {
@@ -48,8 +48,8 @@ class TrackingController {
   TrackingCommand torque(const JointState& ref, const Vector7d& q_rad, const Vector7d& qd_radps) const;
 
   const TrackingControllerParams& params() const { return params_; }
-  double kp_per_s2() const { return kp_per_s2_; }   ///< K_p = w^2 [1/s^2]
-  double kd_per_s() const { return kd_per_s_; }     ///< K_d = 2 zeta w [1/s]
+  double kp_per_s2() const { return kp_per_s2_; }  ///< K_p = w^2 [1/s^2]
+  double kd_per_s() const { return kd_per_s_; }    ///< K_d = 2 zeta w [1/s]
 
  private:
   const Model& model_;

@@ -8,12 +8,11 @@
 
 namespace dynzone::robot {
 
-Quintic::Quintic(const JointState& start, const JointState& end, double duration_s)
-    : start_(start), duration_s_(duration_s) {
+Quintic::Quintic(const JointState& start, const JointState& end, double duration_s) : start_(start), duration_s_(duration_s) {
   if (!(duration_s > 0.0) || !std::isfinite(duration_s))
     throw std::invalid_argument("quintic duration_s = " + std::to_string(duration_s) + " must be > 0 and finite");
-  const bool finite = start.q_rad.allFinite() && start.qd_radps.allFinite() && start.qdd_radps2.allFinite() &&
-                      end.q_rad.allFinite() && end.qd_radps.allFinite() && end.qdd_radps2.allFinite();
+  const bool finite = start.q_rad.allFinite() && start.qd_radps.allFinite() && start.qdd_radps2.allFinite() && end.q_rad.allFinite() &&
+                      end.qd_radps.allFinite() && end.qdd_radps2.allFinite();
   if (!finite) throw std::invalid_argument("quintic boundary conditions must be finite");
   const double T = duration_s, T2 = T * T, T3 = T2 * T, T4 = T3 * T, T5 = T4 * T;
   const Vector7d h = end.q_rad - start.q_rad;
@@ -43,11 +42,10 @@ Vector7d Quintic::jerk(double t_s) const {
   return 6.0 * c_[3] + t * (24.0 * c_[4] + t * 60.0 * c_[5]);
 }
 
-WaypointTrajectory::WaypointTrajectory(std::vector<Vector7d> waypoints, double t_wp_s)
-    : waypoints_(std::move(waypoints)), t_wp_s_(t_wp_s) {
+WaypointTrajectory::WaypointTrajectory(std::vector<Vector7d> waypoints, double t_wp_s) : waypoints_(std::move(waypoints)), t_wp_s_(t_wp_s) {
   if (waypoints_.size() < 2)
-    throw std::invalid_argument("a way-point task needs a start and at least one way point (has " +
-                                std::to_string(waypoints_.size()) + ")");
+    throw std::invalid_argument("a way-point task needs a start and at least one way point (has " + std::to_string(waypoints_.size()) +
+                                ")");
   if (!(t_wp_s >= kMinSegmentTime_s && t_wp_s <= kMaxSegmentTime_s)) {
     std::ostringstream text;
     text << "t_wp_s = " << t_wp_s << " s must lie in [" << kMinSegmentTime_s << ", " << kMaxSegmentTime_s << "] s";
@@ -79,12 +77,10 @@ JointState WaypointTrajectory::at(double t_s) const {
   return segments_[k].at(t_s - t_wp_s_ * k);
 }
 
-Quintic restart_trajectory(const Model& model, const Vector7d& q_from_rad, const Vector7d& q_to_rad,
-                           double min_duration_s) {
+Quintic restart_trajectory(const Model& model, const Vector7d& q_from_rad, const Vector7d& q_to_rad, double min_duration_s) {
   const Vector7d d = (q_to_rad - q_from_rad).cwiseAbs();
   const double t_velocity_s = kQuinticPeakVelocityFactor * (d.array() / model.limits.qd_max_radps.array()).maxCoeff();
-  const double t_acceleration_s =
-      std::sqrt(kQuinticPeakAccelerationFactor * (d.array() / model.limits.qdd_max_radps2.array()).maxCoeff());
+  const double t_acceleration_s = std::sqrt(kQuinticPeakAccelerationFactor * (d.array() / model.limits.qdd_max_radps2.array()).maxCoeff());
   JointState from, to;
   from.q_rad = q_from_rad;
   to.q_rad = q_to_rad;

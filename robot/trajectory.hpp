@@ -29,19 +29,19 @@ class Quintic {
 
   double duration_s() const { return duration_s_; }
   JointState at(double t_s) const;
-  Vector7d jerk(double t_s) const;   ///< d^3 q / dt^3 [rad/s^3]
+  Vector7d jerk(double t_s) const;  ///< d^3 q / dt^3 [rad/s^3]
   const JointState& start() const { return start_; }
 
  private:
   JointState start_;
-  std::array<Vector7d, 6> c_{};   // c_[k] multiplies t^k
+  std::array<Vector7d, 6> c_{};  // c_[k] multiplies t^k
   double duration_s_ = 0.0;
 };
 
 /// Peak |velocity| and |acceleration| of a rest-to-rest quintic over displacement d and time T:
 /// 15/8 d/T and 10/sqrt(3) d/T^2 (at t = T/2 and t = T (1/2 -+ sqrt(3)/6)).
 inline constexpr double kQuinticPeakVelocityFactor = 1.875;
-inline constexpr double kQuinticPeakAccelerationFactor = 5.773502691896258;   // 10 / sqrt(3)
+inline constexpr double kQuinticPeakAccelerationFactor = 5.773502691896258;  // 10 / sqrt(3)
 inline constexpr double kQuinticPeakJerkFactor = 60.0;
 
 /// The nominal task (paper §4.3): way points joined by rest-to-rest quintics of t_wp each.
@@ -78,13 +78,12 @@ class WaypointTrajectory {
 /// Restart after a stop (paper §4.3): a rest-to-rest quintic from q_from to q_to whose duration
 /// is the larger of the time that brings one joint exactly to its velocity limit and the time
 /// that brings one joint exactly to its acceleration limit; never shorter than min_duration_s.
-Quintic restart_trajectory(const Model& model, const Vector7d& q_from_rad, const Vector7d& q_to_rad,
-                           double min_duration_s = 0.01);
+Quintic restart_trajectory(const Model& model, const Vector7d& q_from_rad, const Vector7d& q_to_rad, double min_duration_s = 0.01);
 
 /// Where the stop trajectory ends (design brief, "Open choices").
 enum class StopEnd {
-  kMinimumJerk,   ///< Free end q_f = q_i + qd_i t_s / 2 + qdd_i t_s^2 / 12: the quintic's t^5 term vanishes.
-  kInitial,       ///< The paper's literal q_f = q_i (the arm turns back to where the stop began).
+  kMinimumJerk,  ///< Free end q_f = q_i + qd_i t_s / 2 + qdd_i t_s^2 / 12: the quintic's t^5 term vanishes.
+  kInitial,      ///< The paper's literal q_f = q_i (the arm turns back to where the stop began).
 };
 /// "free" (kMinimumJerk) or "initial": the command line's and the result files' names.
 const char* to_string(StopEnd rule);
@@ -100,8 +99,7 @@ Quintic stop_trajectory(const JointState& start, double t_stop_s, StopEnd rule =
 /// state at a fixed fraction (what the Ipopt stop-time solver's Jacobian needs). Equals
 /// stop_trajectory(start, t_stop_s, rule).at(sigma * t_stop_s) for T = double.
 template <typename T>
-void stop_state_at(const JointState& start, StopEnd rule, const T& t_stop_s, double sigma, Vector7<T>& q,
-                   Vector7<T>& qd, Vector7<T>& qdd) {
+void stop_state_at(const JointState& start, StopEnd rule, const T& t_stop_s, double sigma, Vector7<T>& q, Vector7<T>& qd, Vector7<T>& qdd) {
   const T& D = t_stop_s;
   const T t = sigma * D;
   for (int i = 0; i < kNumJoints; ++i) {

@@ -20,22 +20,27 @@ namespace {
 
 Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
-                   .normalized()
-                   .toRotationMatrix();
+  X.linear() = Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z).normalized().toRotationMatrix();
   X.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
   return X;
 }
 
 const char* joint_type_name(int type) {
   switch (type) {
-    case urdf::Joint::REVOLUTE: return "revolute";
-    case urdf::Joint::CONTINUOUS: return "continuous";
-    case urdf::Joint::PRISMATIC: return "prismatic";
-    case urdf::Joint::FLOATING: return "floating";
-    case urdf::Joint::PLANAR: return "planar";
-    case urdf::Joint::FIXED: return "fixed";
-    default: return "unknown";
+    case urdf::Joint::REVOLUTE:
+      return "revolute";
+    case urdf::Joint::CONTINUOUS:
+      return "continuous";
+    case urdf::Joint::PRISMATIC:
+      return "prismatic";
+    case urdf::Joint::FLOATING:
+      return "floating";
+    case urdf::Joint::PLANAR:
+      return "planar";
+    case urdf::Joint::FIXED:
+      return "fixed";
+    default:
+      return "unknown";
   }
 }
 
@@ -91,7 +96,8 @@ void prescan_urdf(std::string_view xml, const std::string& source) {
   const auto skip_to = [&](std::size_t& p, std::string_view end) {
     const std::size_t q = xml.find(end, p);
     const std::size_t stop = q == std::string_view::npos ? xml.size() : q + end.size();
-    line += static_cast<int>(std::count(xml.begin() + static_cast<std::ptrdiff_t>(p), xml.begin() + static_cast<std::ptrdiff_t>(stop), '\n'));
+    line +=
+        static_cast<int>(std::count(xml.begin() + static_cast<std::ptrdiff_t>(p), xml.begin() + static_cast<std::ptrdiff_t>(stop), '\n'));
     p = stop;
   };
   std::size_t p = 0;
@@ -102,10 +108,22 @@ void prescan_urdf(std::string_view xml, const std::string& source) {
       continue;
     }
     const std::string_view rest = xml.substr(p);
-    if (rest.starts_with("<!--")) { skip_to(p, "-->"); continue; }
-    if (rest.starts_with("<![CDATA[")) { skip_to(p, "]]>"); continue; }
-    if (rest.starts_with("<?")) { skip_to(p, "?>"); continue; }
-    if (rest.starts_with("<!")) { skip_to(p, ">"); continue; }
+    if (rest.starts_with("<!--")) {
+      skip_to(p, "-->");
+      continue;
+    }
+    if (rest.starts_with("<![CDATA[")) {
+      skip_to(p, "]]>");
+      continue;
+    }
+    if (rest.starts_with("<?")) {
+      skip_to(p, "?>");
+      continue;
+    }
+    if (rest.starts_with("<!")) {
+      skip_to(p, ">");
+      continue;
+    }
     if (rest.starts_with("</")) {
       --depth;
       skip_to(p, ">");
@@ -113,7 +131,8 @@ void prescan_urdf(std::string_view xml, const std::string& source) {
     }
     ++p;
     std::size_t name_end = p;
-    while (name_end < xml.size() && !std::isspace(static_cast<unsigned char>(xml[name_end])) && xml[name_end] != '>' && xml[name_end] != '/')
+    while (name_end < xml.size() && !std::isspace(static_cast<unsigned char>(xml[name_end])) && xml[name_end] != '>' &&
+           xml[name_end] != '/')
       ++name_end;
     const std::string_view element = xml.substr(p, name_end - p);
     p = name_end;
@@ -122,7 +141,7 @@ void prescan_urdf(std::string_view xml, const std::string& source) {
       const char c = xml[p];
       if (c == '\n') ++line;
       if (c == '/' && p + 1 < xml.size() && xml[p + 1] == '>') self_closing = true;
-      if (c == '=' ) {
+      if (c == '=') {
         std::size_t a_end = p;
         while (a_end > name_end && std::isspace(static_cast<unsigned char>(xml[a_end - 1]))) --a_end;
         std::size_t a_begin = a_end;
@@ -184,8 +203,8 @@ UrdfChain read_urdf_chain_text(const std::string& text, const std::string& path)
   chain.links.push_back(convert_link(*link));
   while (!link->child_joints.empty()) {
     if (link->child_joints.size() > 1)
-      throw std::runtime_error("URDF file '" + path + "': link '" + link->name + "' has " +
-                               std::to_string(link->child_joints.size()) + " child joints; a serial chain is expected");
+      throw std::runtime_error("URDF file '" + path + "': link '" + link->name + "' has " + std::to_string(link->child_joints.size()) +
+                               " child joints; a serial chain is expected");
     const urdf::Joint& j = *link->child_joints.front();
     UrdfJoint out;
     out.name = j.name;

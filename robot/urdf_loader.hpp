@@ -12,7 +12,7 @@ namespace dynzone::robot::detail {
 
 struct UrdfJoint {
   std::string name;
-  std::string type;            ///< "revolute", "continuous", "prismatic", "fixed", ...
+  std::string type;  ///< "revolute", "continuous", "prismatic", "fixed", ...
   std::string parent_link;
   std::string child_link;
   Eigen::Isometry3d X_ParentChild = Eigen::Isometry3d::Identity();
@@ -26,15 +26,15 @@ struct UrdfLink {
   bool has_inertial = false;
   double mass = 0.0;
   Eigen::Isometry3d X_LinkInertial = Eigen::Isometry3d::Identity();
-  Eigen::Matrix3d I_inertial = Eigen::Matrix3d::Zero();   ///< In the inertial frame, about the CoM.
+  Eigen::Matrix3d I_inertial = Eigen::Matrix3d::Zero();  ///< In the inertial frame, about the CoM.
 };
 
 /// The chain from the root link, following the single child at every step.
 struct UrdfChain {
   std::string robot_name;
   std::string root_link;
-  std::vector<UrdfJoint> joints;   ///< In chain order, fixed joints included.
-  std::vector<UrdfLink> links;     ///< links[0] = root, links[k + 1] = child of joints[k].
+  std::vector<UrdfJoint> joints;  ///< In chain order, fixed joints included.
+  std::vector<UrdfLink> links;    ///< links[0] = root, links[k + 1] = child of joints[k].
 };
 
 /// Throws std::runtime_error naming the file when it is missing, larger than

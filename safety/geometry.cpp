@@ -10,9 +10,7 @@ namespace {
 
 double clamp01(double x) noexcept { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); }
 
-double clamped_ratio(double numerator, double denominator) noexcept {
-  return denominator > 0.0 ? clamp01(numerator / denominator) : 0.0;
-}
+double clamped_ratio(double numerator, double denominator) noexcept { return denominator > 0.0 ? clamp01(numerator / denominator) : 0.0; }
 
 // |delta|, or NaN unless `sum_of_squares` (a sum of squared input differences) is finite: a
 // non-finite input must not come out as a plausible distance, and the clamps can turn an
@@ -23,12 +21,9 @@ double norm_if_finite(const Eigen::Vector3d& delta, double sum_of_squares) noexc
 
 }  // namespace
 
-bool Capsule::valid() const noexcept {
-  return axis.a_m.allFinite() && axis.b_m.allFinite() && std::isfinite(radius_m) && radius_m >= 0.0;
-}
+bool Capsule::valid() const noexcept { return axis.a_m.allFinite() && axis.b_m.allFinite() && std::isfinite(radius_m) && radius_m >= 0.0; }
 
-PointSegmentClosest closest_point_on_segment(const Eigen::Vector3d& p_m,
-                                             const Segment& segment) noexcept {
+PointSegmentClosest closest_point_on_segment(const Eigen::Vector3d& p_m, const Segment& segment) noexcept {
   const Eigen::Vector3d d = segment.b_m - segment.a_m;
   const double length2 = d.squaredNorm();
   const double t = clamped_ratio((p_m - segment.a_m).dot(d), length2);
@@ -71,16 +66,13 @@ ClosestPoints closest_points(const Segment& first, const Segment& second) noexce
 }
 
 double capsule_distance_m(const Capsule& first, const Capsule& second) noexcept {
-  const bool radii_valid = std::isfinite(first.radius_m) && std::isfinite(second.radius_m) &&
-                           first.radius_m >= 0.0 && second.radius_m >= 0.0;
-  const double distance_m =
-      closest_points(first.axis, second.axis).distance_m - first.radius_m - second.radius_m;
+  const bool radii_valid =
+      std::isfinite(first.radius_m) && std::isfinite(second.radius_m) && first.radius_m >= 0.0 && second.radius_m >= 0.0;
+  const double distance_m = closest_points(first.axis, second.axis).distance_m - first.radius_m - second.radius_m;
   return radii_valid ? distance_m : std::numeric_limits<double>::quiet_NaN();
 }
 
-bool capsules_intersect(const Capsule& first, const Capsule& second) noexcept {
-  return !(capsule_distance_m(first, second) > 0.0);
-}
+bool capsules_intersect(const Capsule& first, const Capsule& second) noexcept { return !(capsule_distance_m(first, second) > 0.0); }
 
 double horizontal_distance_to_z_axis_m(const Segment& segment) noexcept {
   const Eigen::Vector2d a = segment.a_m.head<2>(), d = segment.b_m.head<2>() - a;

@@ -48,24 +48,23 @@ struct Capsule {
 
 /// Closest point of a segment to a point.
 struct PointSegmentClosest {
-  double t;               ///< Parameter of q_m on the segment, in [0, 1]: q_m = a_m + t (b_m - a_m).
-  Eigen::Vector3d q_m;    ///< Closest point on the segment (base frame).
-  double distance_m;      ///< |p_m - q_m| >= 0, or NaN for non-finite input.
+  double t;             ///< Parameter of q_m on the segment, in [0, 1]: q_m = a_m + t (b_m - a_m).
+  Eigen::Vector3d q_m;  ///< Closest point on the segment (base frame).
+  double distance_m;    ///< |p_m - q_m| >= 0, or NaN for non-finite input.
 };
 
 /// Closest points of two segments.
 struct ClosestPoints {
-  double s;               ///< Parameter of p_m on the first segment, in [0, 1].
-  double t;               ///< Parameter of q_m on the second segment, in [0, 1].
-  Eigen::Vector3d p_m;    ///< p_m = first.a_m + s (first.b_m - first.a_m) (base frame).
-  Eigen::Vector3d q_m;    ///< q_m = second.a_m + t (second.b_m - second.a_m) (base frame).
-  double distance_m;      ///< |p_m - q_m| >= 0, the segment–segment distance, or NaN.
+  double s;             ///< Parameter of p_m on the first segment, in [0, 1].
+  double t;             ///< Parameter of q_m on the second segment, in [0, 1].
+  Eigen::Vector3d p_m;  ///< p_m = first.a_m + s (first.b_m - first.a_m) (base frame).
+  Eigen::Vector3d q_m;  ///< q_m = second.a_m + t (second.b_m - second.a_m) (base frame).
+  double distance_m;    ///< |p_m - q_m| >= 0, the segment–segment distance, or NaN.
 };
 
 /// Closest point on `segment` to `p_m`: the projection of p_m on the segment's line, clamped to
 /// the segment. A zero-length segment returns t = 0, q_m = a_m.
-[[nodiscard]] PointSegmentClosest closest_point_on_segment(const Eigen::Vector3d& p_m,
-                                                           const Segment& segment) noexcept;
+[[nodiscard]] PointSegmentClosest closest_point_on_segment(const Eigen::Vector3d& p_m, const Segment& segment) noexcept;
 
 /// Closest points between two segments: minimises |P(s) - Q(t)| over the unit square (s, t) in
 /// [0, 1]^2, with P(s) = first.a_m + s d1 and Q(t) = second.a_m + t d2.

@@ -95,8 +95,8 @@ class StopTimeNlp final : public Ipopt::TNLP {
     return true;
   }
 
-  void finalize_solution(Ipopt::SolverReturn, Index, const Number* x, const Number*, const Number*, Index,
-                         const Number*, const Number*, Number, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+  void finalize_solution(Ipopt::SolverReturn, Index, const Number* x, const Number*, const Number*, Index, const Number*, const Number*,
+                         Number, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     solution_t_ = x[0];
   }
 
@@ -166,7 +166,7 @@ StopTimeResult IpoptStopTimeSolver::solve(const robot::JointState& start, double
   r.t_stop_s = impl_->params.t_stop_wc_s;
   if (iterations) *iterations = 0;
   const bool finite = start.q_rad.allFinite() && start.qd_radps.allFinite() && start.qdd_radps2.allFinite() && std::isfinite(t_prev_s);
-  if (!finite) return r;   // kInvalidInput
+  if (!finite) return r;  // kInvalidInput
   impl_->nlp->set_problem(start, t_prev_s);
   const Ipopt::ApplicationReturnStatus status = impl_->app->OptimizeTNLP(Ipopt::GetRawPtr(impl_->nlp));
   if (iterations && Ipopt::IsValid(impl_->app->Statistics())) *iterations = impl_->app->Statistics()->IterationCount();

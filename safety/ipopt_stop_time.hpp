@@ -25,7 +25,7 @@ namespace dynzone::safety {
 
 struct IpoptOptions {
   int max_iterations = 10;
-  double max_cpu_time_s = 0.0;   ///< 0 = no deadline (simulation); t_r in live use.
+  double max_cpu_time_s = 0.0;  ///< 0 = no deadline (simulation); t_r in live use.
 };
 
 class IpoptStopTimeSolver {

@@ -14,9 +14,9 @@ using robot::kNumCapsules;
 
 /// Velocities of the points that bound capsule k's motion, at one instant.
 struct CapsuleMotion {
-  Segment axis;                 // segment end points in the base frame
-  Eigen::Vector3d v_a, v_b;     // velocities of the bounding points (end-cap tips or segment ends)
-  Eigen::Vector3d w;            // angular velocity of the link
+  Segment axis;              // segment end points in the base frame
+  Eigen::Vector3d v_a, v_b;  // velocities of the bounding points (end-cap tips or segment ends)
+  Eigen::Vector3d w;         // angular velocity of the link
 };
 
 struct Kinematics {
@@ -31,7 +31,7 @@ Kinematics capsule_motion(const robot::Model& model, const robot::JointState& s,
   for (int k = 0; k < kNumCapsules; ++k) {
     const robot::CapsuleSpec& c = model.capsules[k];
     Eigen::Vector3d a = c.a_Link_m, b = c.b_Link_m;
-    if (mode != DirectedSpeed::kConservative) {   // end caps (directed or undirected)
+    if (mode != DirectedSpeed::kConservative) {  // end caps (directed or undirected)
       const Eigen::Vector3d ab = b - a;
       const double length = ab.norm();
       // A zero-length capsule is a sphere: its bound is the centre's speed plus the rotation.
@@ -63,9 +63,12 @@ double directed_speed(const CapsuleMotion& m, const Eigen::Vector3d& delta_unit,
 
 const char* to_string(DirectedSpeed mode) {
   switch (mode) {
-    case DirectedSpeed::kEndCaps: return "end-caps";
-    case DirectedSpeed::kConservative: return "conservative";
-    case DirectedSpeed::kUndirected: return "undirected";
+    case DirectedSpeed::kEndCaps:
+      return "end-caps";
+    case DirectedSpeed::kConservative:
+      return "conservative";
+    case DirectedSpeed::kUndirected:
+      return "undirected";
   }
   return "unknown";
 }
@@ -81,9 +84,8 @@ void SeparationParams::validate() const {
   if (num_reaction_samples < 2) fail("num_reaction_samples = " + std::to_string(num_reaction_samples) + " must be >= 2");
 }
 
-Zones compute_zones(const robot::Model& model, const SeparationParams& params, const TrajectoryView& reference,
-                    double t0_s, const robot::Quintic& stop, double t_stop_s, int num_stop_samples,
-                    const HumanCapsules& human) {
+Zones compute_zones(const robot::Model& model, const SeparationParams& params, const TrajectoryView& reference, double t0_s,
+                    const robot::Quintic& stop, double t_stop_s, int num_stop_samples, const HumanCapsules& human) {
   Zones zones;
   const DirectedSpeed mode = params.directed_speed;
   // A bad count is the caller's to report (the supervisor stops); never read past the array.
@@ -139,7 +141,7 @@ Zones compute_zones(const robot::Model& model, const SeparationParams& params, c
           const double gap = cp.distance_m - human.capsules[h].radius_m;
           if (gap < best_gap) best_gap = gap, best = cp;
         }
-        const Eigen::Vector3d delta = best.q_m - best.p_m;   // robot -> human
+        const Eigen::Vector3d delta = best.q_m - best.p_m;  // robot -> human
         const double length = delta.norm();
         if (length > 1e-9 && std::isfinite(length)) {
           const Eigen::Vector3d unit = delta / length;

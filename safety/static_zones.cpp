@@ -12,9 +12,8 @@ namespace dynzone::safety {
 
 const char* to_string(StaticZoneShape shape) { return shape == StaticZoneShape::kUniform ? "uniform" : "per-capsule"; }
 
-std::array<StaticZoneTerms, robot::kNumCapsules> static_zones(const robot::Model& model, const SeparationParams& params,
-                                                              double t_stop_wc_s, int num_configurations,
-                                                              std::uint64_t seed, StaticZoneShape shape) {
+std::array<StaticZoneTerms, robot::kNumCapsules> static_zones(const robot::Model& model, const SeparationParams& params, double t_stop_wc_s,
+                                                              int num_configurations, std::uint64_t seed, StaticZoneShape shape) {
   params.validate();
   if (!(t_stop_wc_s > 0.0)) throw std::invalid_argument("t_stop_wc_s = " + std::to_string(t_stop_wc_s) + " must be > 0");
   if (num_configurations < 1) throw std::invalid_argument("num_configurations must be >= 1");
@@ -28,15 +27,16 @@ std::array<StaticZoneTerms, robot::kNumCapsules> static_zones(const robot::Model
     for (int k = 0; k < robot::kNumCapsules; ++k) {
       const robot::CapsuleSpec& c = model.capsules[k];
       const Eigen::Vector3d axis = (c.b_Link_m - c.a_Link_m).normalized();
-      for (const Eigen::Vector3d& p_Link : {Eigen::Vector3d(c.a_Link_m - c.radius_m * axis), Eigen::Vector3d(c.b_Link_m + c.radius_m * axis)}) {
+      for (const Eigen::Vector3d& p_Link :
+           {Eigen::Vector3d(c.a_Link_m - c.radius_m * axis), Eigen::Vector3d(c.b_Link_m + c.radius_m * axis)}) {
         const Eigen::Vector3d p = poses.X_BaseLink[c.link] * p_Link;
         // |J qd| is convex in qd, so its maximum over the box |qd_j| <= qd_max,j is at a vertex:
         // enumerate the sign patterns (Gray code: one column flips per step).
         std::array<Eigen::Vector3d, robot::kNumJoints> column;
         Eigen::Vector3d v = Eigen::Vector3d::Zero();
         for (int j = 1; j <= c.link; ++j) {
-          column[j - 1] = model.limits.qd_max_radps[j - 1] *
-                          poses.X_BaseLink[j].linear().col(2).cross(p - poses.X_BaseLink[j].translation());
+          column[j - 1] =
+              model.limits.qd_max_radps[j - 1] * poses.X_BaseLink[j].linear().col(2).cross(p - poses.X_BaseLink[j].translation());
           v += column[j - 1];
         }
         std::array<bool, robot::kNumJoints> negative{};

@@ -39,9 +39,8 @@ enum class StaticZoneShape { kPerCapsule, kUniform };
 const char* to_string(StaticZoneShape shape);
 
 /// The four static zones. Throws std::invalid_argument for invalid params or t_stop_wc_s <= 0.
-std::array<StaticZoneTerms, robot::kNumCapsules> static_zones(const robot::Model& model, const SeparationParams& params,
-                                                              double t_stop_wc_s, int num_configurations = 20000,
-                                                              std::uint64_t seed = 1,
+std::array<StaticZoneTerms, robot::kNumCapsules> static_zones(const robot::Model& model, const SeparationParams& params, double t_stop_wc_s,
+                                                              int num_configurations = 20000, std::uint64_t seed = 1,
                                                               StaticZoneShape shape = StaticZoneShape::kPerCapsule);
 
 }  // namespace dynzone::safety

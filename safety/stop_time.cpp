@@ -10,9 +10,7 @@
 namespace dynzone::safety {
 namespace {
 
-bool finite(const robot::JointState& s) {
-  return s.q_rad.allFinite() && s.qd_radps.allFinite() && s.qdd_radps2.allFinite();
-}
+bool finite(const robot::JointState& s) { return s.q_rad.allFinite() && s.qd_radps.allFinite() && s.qdd_radps2.allFinite(); }
 
 }  // namespace
 
@@ -32,16 +30,19 @@ void StopTimeParams::validate() const {
 
 const char* to_string(StopTimeStatus status) {
   switch (status) {
-    case StopTimeStatus::kOptimal: return "optimal";
-    case StopTimeStatus::kFirstFeasible: return "first_feasible";
-    case StopTimeStatus::kInfeasibleFallback: return "infeasible_fallback";
-    case StopTimeStatus::kInvalidInput: return "invalid_input";
+    case StopTimeStatus::kOptimal:
+      return "optimal";
+    case StopTimeStatus::kFirstFeasible:
+      return "first_feasible";
+    case StopTimeStatus::kInfeasibleFallback:
+      return "infeasible_fallback";
+    case StopTimeStatus::kInvalidInput:
+      return "invalid_input";
   }
   return "unknown";
 }
 
-StopTimePlanner::StopTimePlanner(const robot::Model& model, const StopTimeParams& params)
-    : model_(model), params_(params) {
+StopTimePlanner::StopTimePlanner(const robot::Model& model, const StopTimeParams& params) : model_(model), params_(params) {
   params_.validate();
   tau_max_Nm_ = params_.planning_tau_max_Nm(model);
 }
@@ -96,7 +97,7 @@ StopTimeResult StopTimePlanner::solve_exact(const robot::JointState& start, doub
   evaluations_ = 0;
   StopTimeResult r;
   r.t_stop_s = p.t_stop_wc_s;
-  if (!finite(start) || !std::isfinite(t_prev_s)) return r;   // kInvalidInput
+  if (!finite(start) || !std::isfinite(t_prev_s)) return r;  // kInvalidInput
 
   // 1. Coarse scan from the shortest stop upwards. Between an infeasible grid point and the next,
   // 2. Newton steps from below on the violated constraint (d ratio / d t_s by AD at that sample)
@@ -117,9 +118,9 @@ StopTimeResult StopTimePlanner::solve_exact(const robot::JointState& start, doub
     const double next = std::min(t + step, p.t_stop_wc_s);
     for (int newton = 0; newton < 4; ++newton) {
       const double slope = ratio_slope(start, lo, at_lo.sample, at_lo.joint);
-      if (!(slope < 0.0)) break;   // this torque does not fall with a longer stop: scan on
+      if (!(slope < 0.0)) break;  // this torque does not fall with a longer stop: scan on
       const double above = lo + (1.0 - at_lo.ratio) / slope + half_tol;
-      if (!(above < next)) break;   // the boundary is beyond the next grid point
+      if (!(above < next)) break;  // the boundary is beyond the next grid point
       const Verdict va = check(start, above);
       if (!va.feasible) {
         lo = above, at_lo = va;
@@ -141,14 +142,18 @@ StopTimeResult StopTimePlanner::solve_exact(const robot::JointState& start, doub
     if (hi - lo > p.tolerance_s) {
       const double below = std::max(lo, hi - p.tolerance_s);
       const Verdict v = check(start, below);
-      if (v.feasible) hi = below, at_hi = v;
-      else lo = below;
+      if (v.feasible)
+        hi = below, at_hi = v;
+      else
+        lo = below;
     }
     while (hi - lo > p.tolerance_s) {
       const double mid = 0.5 * (lo + hi);
       const Verdict v = check(start, mid);
-      if (v.feasible) hi = mid, at_hi = v;
-      else lo = mid;
+      if (v.feasible)
+        hi = mid, at_hi = v;
+      else
+        lo = mid;
     }
   }
   r.t_stop_s = hi;

@@ -39,14 +39,14 @@
 namespace dynzone::safety {
 
 struct StopTimeParams {
-  int num_samples = 50;                ///< K, sample times of constraint (7); >= 2.
-  double t_stop_wc_s = 0.40;           ///< Worst-case stop time t_s,wc (paper §4.3); also the first t_s,prev.
-  double t_stop_min_s = 0.01;          ///< Lower bound of the search, > 0.
-  double w0 = 1.0;                     ///< Weight of t_s in (6); > 0.
-  double w1 = 0.1;                     ///< Weight of |t_s - t_s,prev| in (6); >= 0.
-  double tolerance_s = 1e-4;           ///< Bracket width at which the exact solver stops.
-  int num_scan_points = 16;            ///< Coarse scan of the exact solver; >= 2.
-  int num_tentative = 10;              ///< n of Approach 2; >= 1.
+  int num_samples = 50;        ///< K, sample times of constraint (7); >= 2.
+  double t_stop_wc_s = 0.40;   ///< Worst-case stop time t_s,wc (paper §4.3); also the first t_s,prev.
+  double t_stop_min_s = 0.01;  ///< Lower bound of the search, > 0.
+  double w0 = 1.0;             ///< Weight of t_s in (6); > 0.
+  double w1 = 0.1;             ///< Weight of |t_s - t_s,prev| in (6); >= 0.
+  double tolerance_s = 1e-4;   ///< Bracket width at which the exact solver stops.
+  int num_scan_points = 16;    ///< Coarse scan of the exact solver; >= 2.
+  int num_tentative = 10;      ///< n of Approach 2; >= 1.
   robot::StopEnd stop_end = robot::StopEnd::kMinimumJerk;
   /// Stops are planned against (1 - torque_margin) tau_max, leaving the tracking controller's
   /// feedback room on top of the planned torque: the controller's PD term was measured asking up
@@ -61,18 +61,18 @@ struct StopTimeParams {
 };
 
 enum class StopTimeStatus {
-  kOptimal,              ///< Approach 1: the optimum of (6)-(7) to tolerance_s.
-  kFirstFeasible,        ///< Approach 2: the first feasible tentative stop time.
-  kInfeasibleFallback,   ///< No feasible stop time in the search interval: t_s = t_stop_wc_s.
-  kInvalidInput,         ///< Non-finite state: t_s = t_stop_wc_s (and the supervisor stops).
+  kOptimal,             ///< Approach 1: the optimum of (6)-(7) to tolerance_s.
+  kFirstFeasible,       ///< Approach 2: the first feasible tentative stop time.
+  kInfeasibleFallback,  ///< No feasible stop time in the search interval: t_s = t_stop_wc_s.
+  kInvalidInput,        ///< Non-finite state: t_s = t_stop_wc_s (and the supervisor stops).
 };
 const char* to_string(StopTimeStatus status);
 
 struct StopTimeResult {
   double t_stop_s = 0.0;
   StopTimeStatus status = StopTimeStatus::kInvalidInput;
-  double max_torque_ratio = 0.0;   ///< max_k,i |tau_i| / tau_max,i at t_stop_s (<= 1 unless a fallback).
-  int torque_evaluations = 0;      ///< RNEA calls spent.
+  double max_torque_ratio = 0.0;  ///< max_k,i |tau_i| / tau_max,i at t_stop_s (<= 1 unless a fallback).
+  int torque_evaluations = 0;     ///< RNEA calls spent.
 };
 
 class StopTimePlanner {
@@ -107,8 +107,8 @@ class StopTimePlanner {
 
   const robot::Model& model_;
   StopTimeParams params_;
-  robot::Vector7d tau_max_Nm_;   // the planning limits
-  int hint_sample_ = 0;    // the sample that violated last: checked first
+  robot::Vector7d tau_max_Nm_;  // the planning limits
+  int hint_sample_ = 0;         // the sample that violated last: checked first
   int evaluations_ = 0;
 };
 

@@ -11,16 +11,13 @@
 namespace dynzone::safety {
 namespace {
 
-bool finite(const robot::JointState& s) {
-  return s.q_rad.allFinite() && s.qd_radps.allFinite() && s.qdd_radps2.allFinite();
-}
+bool finite(const robot::JointState& s) { return s.q_rad.allFinite() && s.qd_radps.allFinite() && s.qdd_radps2.allFinite(); }
 
-CycleStatus check_inputs(const robot::Model& model, const SupervisorParams& p, const robot::JointState& measured,
-                         const HumanInput& human) {
+CycleStatus check_inputs(const robot::Model& model, const SupervisorParams& p, const robot::JointState& measured, const HumanInput& human) {
   const robot::JointLimits& L = model.limits;
   const double tol = p.q_limit_tolerance_rad;
-  if (!measured.q_rad.allFinite() || !measured.qd_radps.allFinite() ||
-      (measured.q_rad.array() < L.q_min_rad.array() - tol).any() || (measured.q_rad.array() > L.q_max_rad.array() + tol).any() ||
+  if (!measured.q_rad.allFinite() || !measured.qd_radps.allFinite() || (measured.q_rad.array() < L.q_min_rad.array() - tol).any() ||
+      (measured.q_rad.array() > L.q_max_rad.array() + tol).any() ||
       (measured.qd_radps.cwiseAbs().array() > 1.5 * L.qd_max_radps.array()).any())
     return CycleStatus::kRobotInvalid;
   if (human.known && human.fault != HumanFault::kNone) return CycleStatus::kHumanInvalid;
@@ -36,9 +33,12 @@ CycleStatus check_inputs(const robot::Model& model, const SupervisorParams& p, c
 
 const char* to_string(Approach approach) {
   switch (approach) {
-    case Approach::kOptimized: return "1";
-    case Approach::kTentative: return "2";
-    case Approach::kStaticIso: return "3";
+    case Approach::kOptimized:
+      return "1";
+    case Approach::kTentative:
+      return "2";
+    case Approach::kStaticIso:
+      return "3";
   }
   return "?";
 }
@@ -51,34 +51,50 @@ const char* to_string(StopSolver solver) { return solver == StopSolver::kExact ?
 
 const char* to_string(SupervisorState state) {
   switch (state) {
-    case SupervisorState::kTracking: return "tracking";
-    case SupervisorState::kStopping: return "stopping";
-    case SupervisorState::kStopped: return "stopped";
-    case SupervisorState::kRestarting: return "restarting";
-    case SupervisorState::kFinished: return "finished";
+    case SupervisorState::kTracking:
+      return "tracking";
+    case SupervisorState::kStopping:
+      return "stopping";
+    case SupervisorState::kStopped:
+      return "stopped";
+    case SupervisorState::kRestarting:
+      return "restarting";
+    case SupervisorState::kFinished:
+      return "finished";
   }
   return "unknown";
 }
 
 const char* to_string(CycleStatus status) {
   switch (status) {
-    case CycleStatus::kOk: return "ok";
-    case CycleStatus::kSolverFallback: return "solver_fallback";
-    case CycleStatus::kRobotInvalid: return "robot_invalid";
-    case CycleStatus::kHumanInvalid: return "human_invalid";
-    case CycleStatus::kHumanStale: return "human_stale";
-    case CycleStatus::kSolverError: return "solver_error";
-    case CycleStatus::kDeadlineMissed: return "deadline_missed";
+    case CycleStatus::kOk:
+      return "ok";
+    case CycleStatus::kSolverFallback:
+      return "solver_fallback";
+    case CycleStatus::kRobotInvalid:
+      return "robot_invalid";
+    case CycleStatus::kHumanInvalid:
+      return "human_invalid";
+    case CycleStatus::kHumanStale:
+      return "human_stale";
+    case CycleStatus::kSolverError:
+      return "solver_error";
+    case CycleStatus::kDeadlineMissed:
+      return "deadline_missed";
   }
   return "unknown";
 }
 
 const char* to_string(HumanFault fault) {
   switch (fault) {
-    case HumanFault::kNone: return "none";
-    case HumanFault::kUnplaceable: return "unplaceable";
-    case HumanFault::kTooManyPeople: return "too_many_people";
-    case HumanFault::kBadTimestamp: return "bad_timestamp";
+    case HumanFault::kNone:
+      return "none";
+    case HumanFault::kUnplaceable:
+      return "unplaceable";
+    case HumanFault::kTooManyPeople:
+      return "too_many_people";
+    case HumanFault::kBadTimestamp:
+      return "bad_timestamp";
   }
   return "unknown";
 }
@@ -112,8 +128,7 @@ void SupervisorParams::validate() const {
 }
 
 Supervisor::Supervisor(const robot::Model& model, const robot::WaypointTrajectory& task, const SupervisorParams& params)
-    : model_(model), task_(task), params_(params), planner_(model, params.stop_time),
-      initial_end_planner_(model, [&] {
+    : model_(model), task_(task), params_(params), planner_(model, params.stop_time), initial_end_planner_(model, [&] {
         StopTimeParams p = params.stop_time;
         p.stop_end = robot::StopEnd::kInitial;
         return p;
@@ -142,15 +157,16 @@ SeparationParams Supervisor::zone_params(const HumanInput& human) const {
   return sep;
 }
 
-double Supervisor::horizon_s() const {
-  return kReactionHorizonPeriods * params_.separation.t_reaction_s + params_.late_allowance_s;
-}
+double Supervisor::horizon_s() const { return kReactionHorizonPeriods * params_.separation.t_reaction_s + params_.late_allowance_s; }
 
 TrajectoryView Supervisor::view(const Ref& ref) const {
   switch (ref.kind) {
-    case RefKind::kStop: return TrajectoryView{&stop_, nullptr, ref.t_start_s};
-    case RefKind::kRestart: return TrajectoryView{&restart_, nullptr, ref.t_start_s};
-    case RefKind::kNominal: break;
+    case RefKind::kStop:
+      return TrajectoryView{&stop_, nullptr, ref.t_start_s};
+    case RefKind::kRestart:
+      return TrajectoryView{&restart_, nullptr, ref.t_start_s};
+    case RefKind::kNominal:
+      break;
   }
   return TrajectoryView{nullptr, &task_, ref.t_start_s};
 }
@@ -173,8 +189,9 @@ StopTimeResult Supervisor::plan_stop(const robot::JointState& start) {
         // certified answer, where it has one, before the worst case.
         if (r.status == StopTimeStatus::kInfeasibleFallback) {
           const StopTimeResult certified = planner_.solve_exact(start, t_prev_stop_s_);
-          if (certified.status == StopTimeStatus::kOptimal) r = StopTimeResult{certified.t_stop_s, StopTimeStatus::kFirstFeasible,
-                                                                              certified.max_torque_ratio, certified.torque_evaluations};
+          if (certified.status == StopTimeStatus::kOptimal)
+            r = StopTimeResult{certified.t_stop_s, StopTimeStatus::kFirstFeasible, certified.max_torque_ratio,
+                               certified.torque_evaluations};
         }
       } else {
         r = planner_.solve_exact(start, t_prev_stop_s_);
@@ -215,9 +232,15 @@ robot::Quintic Supervisor::admissible_stop(const robot::JointState& start, StopT
     return stop;
   StopTimeResult alt;
   switch (params_.approach) {
-    case Approach::kOptimized: alt = initial_end_planner_.solve_exact(start, params_.stop_time.t_stop_wc_s); break;
-    case Approach::kTentative: alt = initial_end_planner_.solve_tentative(start); break;
-    case Approach::kStaticIso: alt = r; break;
+    case Approach::kOptimized:
+      alt = initial_end_planner_.solve_exact(start, params_.stop_time.t_stop_wc_s);
+      break;
+    case Approach::kTentative:
+      alt = initial_end_planner_.solve_tentative(start);
+      break;
+    case Approach::kStaticIso:
+      alt = r;
+      break;
   }
   robot::Quintic other = robot::stop_trajectory(s, alt.t_stop_s, robot::StopEnd::kInitial);
   if (!admissible(other)) return stop;
@@ -250,8 +273,7 @@ void Supervisor::size_zones(double t0_s, const Ref& reference, const HumanInput&
       z.zone.radius_m = z.r_sz_m;
     }
   } else {
-    out_.zones = compute_zones(model_, sep, ref, t0_s, candidate_stop_, stop.t_stop_s, params_.stop_time.num_samples,
-                               human.capsules);
+    out_.zones = compute_zones(model_, sep, ref, t0_s, candidate_stop_, stop.t_stop_s, params_.stop_time.num_samples, human.capsules);
   }
   out_.check = check_zones(out_.zones, human.capsules);
 }
@@ -314,12 +336,11 @@ bool Supervisor::lookahead_clear(double t0_s, const HumanInput& human, ZoneCheck
     } else {
       const robot::JointState start = ref.at(t + sep.t_reaction_s);
       StopTimeResult stop = params_.approach == Approach::kTentative ? planner_.solve_tentative(start)
-                                                                       : planner_.solve_exact(start, params_.stop_time.t_stop_wc_s);
-      const bool changed = out_.stop_end_changed;   // a prediction's choice is not this cycle's
+                                                                     : planner_.solve_exact(start, params_.stop_time.t_stop_wc_s);
+      const bool changed = out_.stop_end_changed;  // a prediction's choice is not this cycle's
       lookahead_stop_ = admissible_stop(start, stop);
       out_.stop_end_changed = changed;
-      const Zones zones =
-          compute_zones(model_, sep, ref, t, lookahead_stop_, stop.t_stop_s, params_.stop_time.num_samples, human.capsules);
+      const Zones zones = compute_zones(model_, sep, ref, t, lookahead_stop_, stop.t_stop_s, params_.stop_time.num_samples, human.capsules);
       check = check_zones(zones, human.capsules);
     }
     if (check.intersect || !(check.zone_clearance_m >= tightest.zone_clearance_m)) tightest = check;
@@ -360,8 +381,10 @@ const CycleOutput& Supervisor::step(double t0_s, const robot::JointState& measur
   }
   if (out_.state == SupervisorState::kTracking) {
     const double task_time = t0_s - current_.t_start_s;
-    if (task_time >= task_.duration_s()) out_.state = SupervisorState::kFinished;
-    else target_waypoint_ = task_.target_waypoint(task_time);
+    if (task_time >= task_.duration_s())
+      out_.state = SupervisorState::kFinished;
+    else
+      target_waypoint_ = task_.target_waypoint(task_time);
   }
 
   const bool forced = forces_stop(out_.status);
@@ -375,8 +398,10 @@ const CycleOutput& Supervisor::step(double t0_s, const robot::JointState& measur
       if (forced || forces_stop(out_.status) || out_.check.intersect) {
         // At the first cycle the robot is still at its start: hold it there instead of braking
         // from a motion it has not begun.
-        if (first_cycle_) hold(t0_s, view(current_).at(t0_s).q_rad);
-        else engage_stop(t0_s);
+        if (first_cycle_)
+          hold(t0_s, view(current_).at(t0_s).q_rad);
+        else
+          engage_stop(t0_s);
       }
       break;
     case SupervisorState::kStopping:
@@ -403,8 +428,10 @@ const CycleOutput& Supervisor::step(double t0_s, const robot::JointState& measur
       if (clear) {
         ZoneCheck unused;
         for (size_t k = 0; k + 1 < kRestartSlowdowns.size(); ++k)
-          if (try_restart(kRestartSlowdowns[k], unused)) break;
-          else if (k + 2 == kRestartSlowdowns.size()) try_restart(kRestartSlowdowns.back(), unused);
+          if (try_restart(kRestartSlowdowns[k], unused))
+            break;
+          else if (k + 2 == kRestartSlowdowns.size())
+            try_restart(kRestartSlowdowns.back(), unused);
       }
       // A restart that would make the arm collide with itself is refused (the arm stays stopped).
       if (clear && !admissible(restart_)) {
@@ -413,8 +440,8 @@ const CycleOutput& Supervisor::step(double t0_s, const robot::JointState& measur
       }
       // This cycle's own zones for the restart chosen (the configured solver), with the margin.
       size_zones(t0_s, Ref{RefKind::kRestart, t0_s}, human);
-      clear = clear && !out_.check.intersect && out_.check.zone_clearance_m > params_.restart_margin_m && !forced &&
-              !forces_stop(out_.status);
+      clear =
+          clear && !out_.check.intersect && out_.check.zone_clearance_m > params_.restart_margin_m && !forced && !forces_stop(out_.status);
       if (!clear && !out_.check.intersect && tightest.robot_capsule >= 0) {
         // Say what holds the robot: the tightest pair of the look-ahead.
         out_.check.robot_capsule = tightest.robot_capsule;
@@ -448,8 +475,10 @@ const CycleOutput& Supervisor::step(double t0_s, const robot::JointState& measur
       out_.restart_engaged = false;
       clear_ = false;
     } else if (out_.state == SupervisorState::kTracking || out_.state == SupervisorState::kRestarting) {
-      if (first_cycle_) hold(t0_s, view(current_).at(t0_s).q_rad);
-      else engage_stop(t0_s);
+      if (first_cycle_)
+        hold(t0_s, view(current_).at(t0_s).q_rad);
+      else
+        engage_stop(t0_s);
     }
   }
   first_cycle_ = false;

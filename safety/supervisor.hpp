@@ -83,12 +83,12 @@ const char* to_string(SupervisorState state);
 
 enum class CycleStatus {
   kOk,
-  kSolverFallback,   ///< No feasible stop time: t_s,wc used (paper's rule); not a stop by itself.
-  kRobotInvalid,     ///< Measured robot state non-finite or outside the joint limits → stop.
-  kHumanInvalid,     ///< Human capsules non-finite, negative radius, a bad count, or a source fault → stop.
-  kHumanStale,       ///< No human data yet, data older than max_human_age_s or a gap over max_human_gap_s → stop.
-  kSolverError,      ///< The stop-time solver could not evaluate the problem → stop.
-  kDeadlineMissed,   ///< The cycle took longer than deadline_s (when enforced) → stop.
+  kSolverFallback,  ///< No feasible stop time: t_s,wc used (paper's rule); not a stop by itself.
+  kRobotInvalid,    ///< Measured robot state non-finite or outside the joint limits → stop.
+  kHumanInvalid,    ///< Human capsules non-finite, negative radius, a bad count, or a source fault → stop.
+  kHumanStale,      ///< No human data yet, data older than max_human_age_s or a gap over max_human_gap_s → stop.
+  kSolverError,     ///< The stop-time solver could not evaluate the problem → stop.
+  kDeadlineMissed,  ///< The cycle took longer than deadline_s (when enforced) → stop.
 };
 const char* to_string(CycleStatus status);
 /// True for the statuses that force a stop.
@@ -110,23 +110,23 @@ struct SupervisorParams {
   SeparationParams separation;
   StopTimeParams stop_time;
   IpoptOptions ipopt;
-  StaticZoneShape static_zones = StaticZoneShape::kPerCapsule;   ///< Approach 3's zones.
+  StaticZoneShape static_zones = StaticZoneShape::kPerCapsule;  ///< Approach 3's zones.
   /// Human data whose capture lies further back means "human unknown": stop. 0.25 s admits a 30 Hz
   /// tracker with up to 150 ms latency and 2 missed frames (docs/safety.md).
   double max_human_age_s = 0.25;
   /// No new list for longer than this means "human unknown": stop (6 periods of a 30 Hz tracker).
   double max_human_gap_s = 0.2;
-  double q_limit_tolerance_rad = 1e-3; ///< Measured positions may exceed the limits by this much.
-  DeadlineRule deadline = DeadlineRule::kOff;   ///< See DeadlineRule; live uses kLatenessAndCompute.
-  double deadline_s = 0.005;           ///< Usually t_r.
-  double late_allowance_s = 0.0;       ///< Cycle lateness the zones are sized for (see the top); >= 0.
+  double q_limit_tolerance_rad = 1e-3;         ///< Measured positions may exceed the limits by this much.
+  DeadlineRule deadline = DeadlineRule::kOff;  ///< See DeadlineRule; live uses kLatenessAndCompute.
+  double deadline_s = 0.005;                   ///< Usually t_r.
+  double late_allowance_s = 0.0;               ///< Cycle lateness the zones are sized for (see the top); >= 0.
   /// The zones are sized on the reference; the arm is where the tracking controller got it, within
   /// this much (largest capsule end-point error measured in the campaigns, docs/safety.md). Added to ξ.
   double tracking_error_m = kTrackingErrorBound_m;
-  double standstill_qd_radps = 0.01;   ///< |qd| below which a robot whose stop has ended is stopped.
-  double restart_dwell_s = 0.1;        ///< The restart look-ahead must be clear this long (3 frames of a 30 Hz tracker).
-  double restart_margin_m = 0.05;      ///< ... by this clearance (tracker noise + one 30 Hz frame at v_h).
-  int restart_lookahead_samples = 5;   ///< Times from the restart's start to its peak speed; >= 1.
+  double standstill_qd_radps = 0.01;  ///< |qd| below which a robot whose stop has ended is stopped.
+  double restart_dwell_s = 0.1;       ///< The restart look-ahead must be clear this long (3 frames of a 30 Hz tracker).
+  double restart_margin_m = 0.05;     ///< ... by this clearance (tracker noise + one 30 Hz frame at v_h).
+  int restart_lookahead_samples = 5;  ///< Times from the restart's start to its peak speed; >= 1.
 
   /// Throws std::invalid_argument naming the first field out of range (all sub-structs too).
   void validate() const;
@@ -135,38 +135,38 @@ struct SupervisorParams {
 /// Why a human source cannot vouch for its data (each stops the robot, kHumanInvalid).
 enum class HumanFault {
   kNone,
-  kUnplaceable,      ///< A person was reported whose torso cannot be placed (no neck, no shoulder).
-  kTooManyPeople,    ///< More people tracked than kMaxHumanCapsules allows.
-  kBadTimestamp,     ///< The newest list's capture time lies after its publication.
+  kUnplaceable,    ///< A person was reported whose torso cannot be placed (no neck, no shoulder).
+  kTooManyPeople,  ///< More people tracked than kMaxHumanCapsules allows.
+  kBadTimestamp,   ///< The newest list's capture time lies after its publication.
 };
 const char* to_string(HumanFault fault);
 
 /// The human as the supervisor sees it this cycle.
 struct HumanInput {
   HumanCapsules capsules;
-  double age_s = 0.0;      ///< Since the capture of the newest data; its reach grows by v_h * age.
-  double gap_s = 0.0;      ///< Since the newest list arrived (<= age_s).
-  bool known = false;      ///< False until a source has delivered anything.
+  double age_s = 0.0;  ///< Since the capture of the newest data; its reach grows by v_h * age.
+  double gap_s = 0.0;  ///< Since the newest list arrived (<= age_s).
+  bool known = false;  ///< False until a source has delivered anything.
   HumanFault fault = HumanFault::kNone;
 };
 
 /// Everything one cycle decided and measured; telemetry and metrics read it.
 struct CycleOutput {
-  double t_s = 0.0;                     ///< Cycle time t0.
+  double t_s = 0.0;  ///< Cycle time t0.
   SupervisorState state = SupervisorState::kTracking;
   CycleStatus status = CycleStatus::kOk;
-  bool stop_engaged = false;            ///< This cycle engaged a stop (β = 0 from stop_start_s).
-  bool restart_engaged = false;         ///< This cycle engaged a restart.
-  double stop_start_s = 0.0;            ///< With stop_engaged: when the engaged stop begins.
-  double stop_duration_s = 0.0;         ///< With stop_engaged: its duration (0: held at the start).
-  double t_stop_s = 0.0;                ///< Stop time of the zones (the stop a later cycle may engage).
+  bool stop_engaged = false;     ///< This cycle engaged a stop (β = 0 from stop_start_s).
+  bool restart_engaged = false;  ///< This cycle engaged a restart.
+  double stop_start_s = 0.0;     ///< With stop_engaged: when the engaged stop begins.
+  double stop_duration_s = 0.0;  ///< With stop_engaged: its duration (0: held at the start).
+  double t_stop_s = 0.0;         ///< Stop time of the zones (the stop a later cycle may engage).
   StopTimeStatus solver_status = StopTimeStatus::kOptimal;
-  int solver_iterations = 0;            ///< Ipopt iterations, or torque evaluations of `exact`.
-  double compute_time_s = 0.0;          ///< Wall-clock time of step() (not deterministic).
-  double late_s = 0.0;                  ///< How late the cycle started (step()'s argument).
+  int solver_iterations = 0;    ///< Ipopt iterations, or torque evaluations of `exact`.
+  double compute_time_s = 0.0;  ///< Wall-clock time of step() (not deterministic).
+  double late_s = 0.0;          ///< How late the cycle started (step()'s argument).
   Zones zones{};
   ZoneCheck check;
-  int target_waypoint = 1;              ///< The way point the robot is heading for.
+  int target_waypoint = 1;  ///< The way point the robot is heading for.
   /// The stop of this cycle's zones ends where the paper's rule puts it (q_s,f = q_s,i) because the
   /// configured free end would leave a joint limit or make the arm collide with itself.
   bool stop_end_changed = false;
@@ -228,18 +228,18 @@ class Supervisor {
   const robot::WaypointTrajectory& task_;
   SupervisorParams params_;
   StopTimePlanner planner_;
-  StopTimePlanner initial_end_planner_;   // the stops to q_s,i, where the free end is not admissible
+  StopTimePlanner initial_end_planner_;  // the stops to q_s,i, where the free end is not admissible
   std::unique_ptr<IpoptStopTimeSolver> ipopt_;
   std::array<StaticZoneTerms, robot::kNumCapsules> static_zones_{};
 
   Ref current_, previous_;
-  double switch_time_s_ = 0.0;    // reference() uses previous_ before this time
+  double switch_time_s_ = 0.0;  // reference() uses previous_ before this time
   robot::Quintic stop_, restart_, candidate_stop_, previous_candidate_stop_, lookahead_stop_;
   Candidate candidate_, previous_candidate_;
   double t_prev_stop_s_ = 0.0;
   int target_waypoint_ = 1;
-  double nominal_start_s_ = 0.0;   // t_start_s of the nominal schedule a restart may not outrun
-  double clear_since_s_ = 0.0;     // the restart look-ahead has been clear since then
+  double nominal_start_s_ = 0.0;  // t_start_s of the nominal schedule a restart may not outrun
+  double clear_since_s_ = 0.0;    // the restart look-ahead has been clear since then
   bool clear_ = false;
   bool first_cycle_ = true;
   CycleOutput out_;

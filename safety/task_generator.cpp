@@ -19,13 +19,26 @@ enum class Verdict { kOk, kPosition, kAcceleration, kJerk, kTorque, kSelfCollisi
 
 void count(TaskRejections& r, Verdict v) {
   switch (v) {
-    case Verdict::kPosition: ++r.position; break;
-    case Verdict::kAcceleration: ++r.acceleration; break;
-    case Verdict::kJerk: ++r.jerk; break;
-    case Verdict::kTorque: ++r.torque; break;
-    case Verdict::kSelfCollision: ++r.self_collision; break;
-    case Verdict::kFloor: ++r.floor; break;
-    case Verdict::kOk: break;
+    case Verdict::kPosition:
+      ++r.position;
+      break;
+    case Verdict::kAcceleration:
+      ++r.acceleration;
+      break;
+    case Verdict::kJerk:
+      ++r.jerk;
+      break;
+    case Verdict::kTorque:
+      ++r.torque;
+      break;
+    case Verdict::kSelfCollision:
+      ++r.self_collision;
+      break;
+    case Verdict::kFloor:
+      ++r.floor;
+      break;
+    case Verdict::kOk:
+      break;
   }
 }
 
@@ -57,13 +70,12 @@ Verdict check_static(const robot::Model& model, const Vector7d& q, const TaskGen
 }
 
 Verdict check_segment(const robot::Model& model, const Vector7d& from, const Vector7d& to, const TaskGeneratorParams& p) {
-  if (!model.within_position_limits(to)) return Verdict::kPosition;   // quintic rest-to-rest: monotone between ends
+  if (!model.within_position_limits(to)) return Verdict::kPosition;  // quintic rest-to-rest: monotone between ends
   const double T = p.t_wp_s;
   const Vector7d d = (to - from).cwiseAbs();
   if (((robot::kQuinticPeakAccelerationFactor / (T * T)) * d.array() > model.limits.qdd_max_radps2.array()).any())
     return Verdict::kAcceleration;
-  if (((robot::kQuinticPeakJerkFactor / (T * T * T)) * d.array() > model.limits.qddd_max_radps3.array()).any())
-    return Verdict::kJerk;
+  if (((robot::kQuinticPeakJerkFactor / (T * T * T)) * d.array() > model.limits.qddd_max_radps3.array()).any()) return Verdict::kJerk;
   robot::JointState a, b;
   a.q_rad = from;
   b.q_rad = to;
@@ -93,9 +105,9 @@ void TaskGeneratorParams::validate() const {
 }
 
 std::string TaskRejections::summary() const {
-  return std::to_string(total()) + " rejected (position " + std::to_string(position) + ", acceleration " +
-         std::to_string(acceleration) + ", jerk " + std::to_string(jerk) + ", torque " + std::to_string(torque) +
-         ", self-collision " + std::to_string(self_collision) + ", floor " + std::to_string(floor) + ")";
+  return std::to_string(total()) + " rejected (position " + std::to_string(position) + ", acceleration " + std::to_string(acceleration) +
+         ", jerk " + std::to_string(jerk) + ", torque " + std::to_string(torque) + ", self-collision " + std::to_string(self_collision) +
+         ", floor " + std::to_string(floor) + ")";
 }
 
 bool self_collision_free(const robot::Model& model, const robot::Vector7d& q_rad, double min_gap_m) {
@@ -104,9 +116,12 @@ bool self_collision_free(const robot::Model& model, const robot::Vector7d& q_rad
 
 std::string collision_reason(const robot::Model& model, const Vector7d& q_rad, const TaskGeneratorParams& params) {
   switch (collision_verdict(model, q_rad, params)) {
-    case Verdict::kSelfCollision: return "self_collision";
-    case Verdict::kFloor: return "floor";
-    default: return "";
+    case Verdict::kSelfCollision:
+      return "self_collision";
+    case Verdict::kFloor:
+      return "floor";
+    default:
+      return "";
   }
 }
 
@@ -123,8 +138,8 @@ GeneratedTask generate_random_task(const robot::Model& model, std::uint64_t seed
   task.t_wp_s = params.t_wp_s;
   auto exhausted = [&] {
     if (task.draws < params.max_draws) return false;
-    throw std::runtime_error("random task generator: no valid task after " + std::to_string(task.draws) +
-                             " draws (seed " + std::to_string(seed) + "): " + task.rejected.summary());
+    throw std::runtime_error("random task generator: no valid task after " + std::to_string(task.draws) + " draws (seed " +
+                             std::to_string(seed) + "): " + task.rejected.summary());
   };
 
   Vector7d start;
@@ -148,8 +163,10 @@ GeneratedTask generate_random_task(const robot::Model& model, std::uint64_t seed
     const double scale = 1.0 / (direction.cwiseAbs().array() / d_max.array()).maxCoeff();
     const Vector7d to = from + scale * direction;
     const Verdict v = check_segment(model, from, to, params);
-    if (v == Verdict::kOk) task.waypoints.push_back(to);
-    else count(task.rejected, v);
+    if (v == Verdict::kOk)
+      task.waypoints.push_back(to);
+    else
+      count(task.rejected, v);
   }
   return task;
 }

@@ -16,13 +16,13 @@
 namespace dynzone::safety {
 
 struct TaskGeneratorParams {
-  int num_waypoints = 5;                 ///< Way points after the start (paper: 5).
-  double t_wp_s = 2.0;                   ///< Time per segment (paper: 2 s).
-  double grid_dt_s = 1e-3;               ///< Check grid for torques and collisions.
-  double velocity_reach = 1.0;           ///< Peak speed of the fastest joint as a fraction of its limit, (0, 1].
-  double floor_z_m = 0.0;                ///< Height of the floor in the base frame.
-  double min_capsule_gap_m = 0.0;        ///< Clearance required between non-adjacent capsules and to the floor.
-  int max_draws = 200000;                ///< Total draws before giving up.
+  int num_waypoints = 5;           ///< Way points after the start (paper: 5).
+  double t_wp_s = 2.0;             ///< Time per segment (paper: 2 s).
+  double grid_dt_s = 1e-3;         ///< Check grid for torques and collisions.
+  double velocity_reach = 1.0;     ///< Peak speed of the fastest joint as a fraction of its limit, (0, 1].
+  double floor_z_m = 0.0;          ///< Height of the floor in the base frame.
+  double min_capsule_gap_m = 0.0;  ///< Clearance required between non-adjacent capsules and to the floor.
+  int max_draws = 200000;          ///< Total draws before giving up.
 
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
@@ -41,7 +41,7 @@ struct TaskRejections {
 };
 
 struct GeneratedTask {
-  std::vector<robot::Vector7d> waypoints;   ///< waypoints[0] is the start.
+  std::vector<robot::Vector7d> waypoints;  ///< waypoints[0] is the start.
   double t_wp_s = 2.0;
   int draws = 0;
   TaskRejections rejected;

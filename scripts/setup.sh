@@ -13,6 +13,7 @@ packages=(
   liblcm-dev liblcm-bin liblcm-java   # LCM 1.3.1: lcm-gen, lcm-logger/-logplayer, lcm.jar for the lcm-spy jar
   libglib2.0-dev                       # lcm.pc requires glib-2.0 and gthread-2.0; liblcm-dev does not pull it in
   clang libclang-rt-dev                # libFuzzer for scripts/fuzz-smoke
+  clang-format                         # scripts/format (clang-format 14 on Debian 12: its output is the house style)
   libosmesa6-dev                       # OSMesa (Mesa llvmpipe): the offscreen overlay renderer, app/render/
 )
 

@@ -281,11 +281,13 @@ std::string encounter_summary_json(const CampaignPlan& plan, const std::vector<R
   j["runs_expected"] = plan.num_jobs();
   j["runs_present"] = runs.size();
   j["complete"] = static_cast<int>(runs.size()) == plan.num_jobs();
-  const EncounterCounts all = counts_of([&] {
-    std::vector<const RunRecord*> v;
-    for (const RunRecord& r : runs) v.push_back(&r);
-    return v;
-  }(), plan.encounter.v_human_mps);
+  const EncounterCounts all = counts_of(
+      [&] {
+        std::vector<const RunRecord*> v;
+        for (const RunRecord& r : runs) v.push_back(&r);
+        return v;
+      }(),
+      plan.encounter.v_human_mps);
   j["contacts_while_moving"] = all.contacts;
   j["contacts_fast_human"] = all.contacts_fast;
   Json per = Json::array();
@@ -322,10 +324,11 @@ std::string encounter_summary_markdown(const CampaignPlan& plan, const std::vect
   std::ostringstream md;
   md << "# Encounter campaign summary\n\n"
      << plan.num_jobs() << " encounters (scenes of seeds " << plan.seed << "–" << plan.task_seed(plan.run_of(plan.num_jobs() - 1))
-     << ", each run by " << plan.num_groups() << " groups of approach and stop end), solver `" << safety::to_string(plan.solver)
-     << "`; " << runs.size() << " present" << (static_cast<int>(runs.size()) == plan.num_jobs() ? "" : " (INCOMPLETE)")
+     << ", each run by " << plan.num_groups() << " groups of approach and stop end), solver `" << safety::to_string(plan.solver) << "`; "
+     << runs.size() << " present" << (static_cast<int>(runs.size()) == plan.num_jobs() ? "" : " (INCOMPLETE)")
      << ".\nContacts are counted against the true person; those within 1 s of the true person moving faster than v_h = "
-     << fmt(plan.encounter.v_human_mps, 2) << " m/s are outside the zones' assumption and counted apart. Values: mean ± standard "
+     << fmt(plan.encounter.v_human_mps, 2)
+     << " m/s are outside the zones' assumption and counted apart. Values: mean ± standard "
         "deviation (minimum, maximum); T-TIME over the finished encounters.\n\n"
      << "| Group | encounters | contacts while moving | contacts, human faster than v_h | unfinished | stops / min | "
         "T-TIME [s] | R-IDLE [%] | stops: person / input / deadline | min. distance [m] |\n"
@@ -333,9 +336,9 @@ std::string encounter_summary_markdown(const CampaignPlan& plan, const std::vect
   for (const Group& g : groups_of(plan)) {
     const std::vector<const RunRecord*> rs = runs_of(runs, g);
     const EncounterCounts c = counts_of(rs, plan.encounter.v_human_mps);
-    md << "| " << g.label() << " | " << rs.size() << " | " << c.contacts << " | " << c.contacts_fast << " (in " << c.fast << " fast scenes) | "
-       << c.unfinished << " | " << cell(stat_over(rs, [](const SimMetrics& m) { return m.stops_per_min; }), 1) << " | "
-       << cell(stat_over(finished(rs), [](const SimMetrics& m) { return m.t_time_s; }), 2) << " | "
+    md << "| " << g.label() << " | " << rs.size() << " | " << c.contacts << " | " << c.contacts_fast << " (in " << c.fast
+       << " fast scenes) | " << c.unfinished << " | " << cell(stat_over(rs, [](const SimMetrics& m) { return m.stops_per_min; }), 1)
+       << " | " << cell(stat_over(finished(rs), [](const SimMetrics& m) { return m.t_time_s; }), 2) << " | "
        << cell(stat_over(rs, [](const SimMetrics& m) { return m.r_idle_pct; }), 1) << " | " << c.stops_person << " / " << c.stops_input
        << " / " << c.stops_deadline << " | " << fmt(stat_over(rs, [](const SimMetrics& m) { return m.min_distance_m; }).min, 3) << " |\n";
   }
@@ -371,7 +374,8 @@ class SignalGuard {
   SignalGuard& operator=(const SignalGuard&) = delete;
 
  private:
-  struct sigaction old_int_ {}, old_term_ {}, old_pipe_ {};
+  struct sigaction old_int_ {
+  }, old_term_{}, old_pipe_{};
 };
 
 bool write_all(int fd, const std::string& text) {
@@ -387,9 +391,9 @@ bool write_all(int fd, const std::string& text) {
 
 struct Worker {
   pid_t pid = -1;
-  int to_fd = -1;     // its stdin
-  int from_fd = -1;   // its stdout
-  int job = -1;       // the job it is running, -1 when idle
+  int to_fd = -1;    // its stdin
+  int from_fd = -1;  // its stdout
+  int job = -1;      // the job it is running, -1 when idle
   std::string buffer;
   bool alive = false;
 };
@@ -424,8 +428,10 @@ Worker spawn_worker(const std::vector<std::string>& argv_strings) {
 std::string clock_text(double seconds) {
   const long s = std::lround(std::max(seconds, 0.0));
   char b[32];
-  if (s >= 3600) std::snprintf(b, sizeof b, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
-  else std::snprintf(b, sizeof b, "%ld:%02ld", s / 60, s % 60);
+  if (s >= 3600)
+    std::snprintf(b, sizeof b, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
+  else
+    std::snprintf(b, sizeof b, "%ld:%02ld", s / 60, s % 60);
   return b;
 }
 
@@ -483,7 +489,7 @@ void run_pool(const CampaignOptions& opt, const std::vector<int>& pending, Campa
   auto dispatch = [&](Worker& w) {
     if (!w.alive || w.job >= 0 || next >= pending.size() || g_interrupted) return;
     w.job = pending[next++];
-    if (!write_all(w.to_fd, std::to_string(w.job) + "\n")) {   // the worker is gone; its job goes to another
+    if (!write_all(w.to_fd, std::to_string(w.job) + "\n")) {  // the worker is gone; its job goes to another
       --next;
       w.job = -1;
       worker_lost(w);
@@ -540,7 +546,7 @@ void run_pool(const CampaignOptions& opt, const std::vector<int>& pending, Campa
   report.interrupted = g_interrupted != 0;
   for (Worker& w : workers) {
     if (!w.alive) continue;
-    ::close(w.to_fd);   // end of input: an idle worker exits
+    ::close(w.to_fd);  // end of input: an idle worker exits
     if (report.interrupted) ::kill(w.pid, SIGTERM);
   }
   for (Worker& w : workers) {
@@ -566,7 +572,8 @@ void write_plan(const std::string& dir, const CampaignPlan& plan) {
   if (fs::exists(path)) {
     const CampaignPlan existing = load_plan(dir);
     if (existing.to_json() != plan.to_json())
-      throw std::runtime_error("'" + dir + "' holds a different campaign (its campaign.json differs from this command's plan); use another --out");
+      throw std::runtime_error("'" + dir +
+                               "' holds a different campaign (its campaign.json differs from this command's plan); use another --out");
     return;
   }
   write_file_atomic(path, plan.to_json());
@@ -606,7 +613,7 @@ std::string CampaignPlan::to_json() const {
   j["waypoints"] = num_waypoints;
   j["max_time_s"] = max_time_s;
   j["human"] = human_json(human);
-  if (is_encounters()) {   // written only then, so that a comparison's plan reads as before
+  if (is_encounters()) {  // written only then, so that a comparison's plan reads as before
     j["encounters"] = encounters;
     Json ends = Json::array();
     for (robot::StopEnd e : stop_ends) ends.push_back(robot::to_string(e));
@@ -639,7 +646,8 @@ CampaignPlan CampaignPlan::from_json(const std::string& text, const std::string&
     p.solver = solver == "exact" ? safety::StopSolver::kExact : safety::StopSolver::kIpopt;
     // Plans written before the option existed used the free end.
     const std::string stop_end = j.contains("stop_end") ? r.at(j, "stop_end").get<std::string>() : "free";
-    if (stop_end != "free" && stop_end != "initial") throw std::runtime_error(where + ": stop_end '" + stop_end + "' is not free or initial");
+    if (stop_end != "free" && stop_end != "initial")
+      throw std::runtime_error(where + ": stop_end '" + stop_end + "' is not free or initial");
     p.stop_end = stop_end == "initial" ? robot::StopEnd::kInitial : robot::StopEnd::kMinimumJerk;
     p.num_waypoints = r.at(j, "waypoints").get<int>();
     p.max_time_s = r.num(j, "max_time_s");
@@ -774,7 +782,8 @@ std::string summary_json(const CampaignPlan& plan, const std::vector<RunRecord>&
     s["unfinished"] = std::count_if(rs.begin(), rs.end(), [](const RunRecord* r) { return !r->metrics.finished; });
     s["t_stop_s"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.t_stop_rms_s; }));
     Json r_sz = Json::array();
-    for (int k = 0; k < robot::kNumCapsules; ++k) r_sz.push_back(stat_json(stat_over(rs, [k](const SimMetrics& m) { return m.r_sz_rms_m[k]; })));
+    for (int k = 0; k < robot::kNumCapsules; ++k)
+      r_sz.push_back(stat_json(stat_over(rs, [k](const SimMetrics& m) { return m.r_sz_rms_m[k]; })));
     s["r_sz_m"] = r_sz;
     s["t_time_s"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.t_time_s; }));
     s["r_idle_pct"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.r_idle_pct; }));
@@ -785,7 +794,8 @@ std::string summary_json(const CampaignPlan& plan, const std::vector<RunRecord>&
     s["contacts_while_moving"] = contacts;
     s["min_distance_m"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.min_distance_m; }));
     Json tau = Json::array();
-    for (int i = 0; i < robot::kNumJoints; ++i) tau.push_back(stat_json(stat_over(rs, [i](const SimMetrics& m) { return m.tau_stop_max_Nm[i]; })));
+    for (int i = 0; i < robot::kNumJoints; ++i)
+      tau.push_back(stat_json(stat_over(rs, [i](const SimMetrics& m) { return m.tau_stop_max_Nm[i]; })));
     s["tau_stop_max_Nm"] = tau;
     s["tau_clamped_steps"] = clamped;
     s["tracking_rms_rad"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.tracking_rms_rad; }));
@@ -802,17 +812,19 @@ std::string summary_markdown(const CampaignPlan& plan, const std::vector<RunReco
   std::ostringstream md;
   md << "# Campaign summary\n\n"
      << plan.runs << " random tasks (seeds " << plan.seed << "–" << plan.task_seed(plan.runs - 1) << ", " << plan.num_waypoints
- << " way points each) per approach, Approach 1 solver `" << safety::to_string(plan.solver) << "`, stop end `"
-     << robot::to_string(plan.stop_end) << "`; " << runs.size() << " of "
-     << plan.num_jobs() << " simulations present" << (static_cast<int>(runs.size()) == plan.num_jobs() ? "" : " (INCOMPLETE)")
+     << " way points each) per approach, Approach 1 solver `" << safety::to_string(plan.solver) << "`, stop end `"
+     << robot::to_string(plan.stop_end) << "`; " << runs.size() << " of " << plan.num_jobs() << " simulations present"
+     << (static_cast<int>(runs.size()) == plan.num_jobs() ? "" : " (INCOMPLETE)")
      << ".\nValues: mean ± standard deviation (minimum, maximum) over the simulations; t_s and r_sz are each "
         "simulation's RMS over its supervisor cycles (layout of the paper's Table 2).\n\n"
-     << "| Approach | t_s [s] | r_sz,1 [m] | r_sz,2 [m] | r_sz,3 [m] | r_sz,4 [m] | T-TIME [s] | R-IDLE [%] | C-ACT-WS [%] | R-STOPS [no.] |\n"
+     << "| Approach | t_s [s] | r_sz,1 [m] | r_sz,2 [m] | r_sz,3 [m] | r_sz,4 [m] | T-TIME [s] | R-IDLE [%] | C-ACT-WS [%] | R-STOPS [no.] "
+        "|\n"
      << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (int a : plan.approaches) {
     const std::vector<const RunRecord*> rs = runs_of(runs, a);
     md << "| (" << a << ") | " << cell(stat_over(rs, [](const SimMetrics& m) { return m.t_stop_rms_s; }), 3);
-    for (int k = 0; k < robot::kNumCapsules; ++k) md << " | " << cell(stat_over(rs, [k](const SimMetrics& m) { return m.r_sz_rms_m[k]; }), 3);
+    for (int k = 0; k < robot::kNumCapsules; ++k)
+      md << " | " << cell(stat_over(rs, [k](const SimMetrics& m) { return m.r_sz_rms_m[k]; }), 3);
     md << " | " << cell(stat_over(rs, [](const SimMetrics& m) { return m.t_time_s; }), 2) << " | "
        << cell(stat_over(rs, [](const SimMetrics& m) { return m.r_idle_pct; }), 1) << " | "
        << cell(stat_over(rs, [](const SimMetrics& m) { return m.c_act_ws_pct; }), 1) << " | "
@@ -824,18 +836,20 @@ std::string summary_markdown(const CampaignPlan& plan, const std::vector<RunReco
   for (int a : plan.approaches) {
     const std::vector<const RunRecord*> rs = runs_of(runs, a);
     int unfinished = 0, contacts = 0, clamped = 0;
-    for (const RunRecord* r : rs) unfinished += !r->metrics.finished, contacts += r->metrics.contacts_while_moving, clamped += r->metrics.tau_clamped_steps;
+    for (const RunRecord* r : rs)
+      unfinished += !r->metrics.finished, contacts += r->metrics.contacts_while_moving, clamped += r->metrics.tau_clamped_steps;
     md << "| (" << a << ") | " << rs.size() << " | " << unfinished << " | " << contacts << " | "
        << fmt(stat_over(rs, [](const SimMetrics& m) { return m.min_distance_m; }).min, 3) << " | "
        << fmt(stat_over(rs, [](const SimMetrics& m) { return m.tracking_rms_rad; }).max, 6) << " | " << clamped << " |";
-    for (int i = 0; i < robot::kNumJoints; ++i) md << (i ? " / " : " ") << fmt(stat_over(rs, [i](const SimMetrics& m) { return m.tau_stop_max_Nm[i]; }).max, 1);
+    for (int i = 0; i < robot::kNumJoints; ++i)
+      md << (i ? " / " : " ") << fmt(stat_over(rs, [i](const SimMetrics& m) { return m.tau_stop_max_Nm[i]; }).max, 1);
     md << " |\n";
   }
   return md.str();
 }
 
-std::string write_summary(const std::string& dir, const robot::Model& model, const CampaignPlan& plan,
-                          const std::vector<RunRecord>& runs, bool plots) {
+std::string write_summary(const std::string& dir, const robot::Model& model, const CampaignPlan& plan, const std::vector<RunRecord>& runs,
+                          bool plots) {
   write_file_atomic(dir + "/summary.json", summary_json(plan, runs));
   write_file_atomic(dir + "/summary.md", summary_markdown(plan, runs));
   write_file_atomic(dir + "/runs.csv", runs_csv(runs));
@@ -936,10 +950,12 @@ CampaignReport run_campaign(const robot::Model& model, const CampaignOptions& op
   for (int job = 0; job < plan.num_jobs(); ++job) {
     if (!options.shard.owns(job)) continue;
     ++report.jobs_in_shard;
-    if (fs::exists(run_path(options.out_dir, plan, job))) ++report.already_done;
-    else pending.push_back(job);
+    if (fs::exists(run_path(options.out_dir, plan, job)))
+      ++report.already_done;
+    else
+      pending.push_back(job);
   }
-  load_runs(options.out_dir, plan);   // reject bad files a resume would keep before running new ones
+  load_runs(options.out_dir, plan);  // reject bad files a resume would keep before running new ones
   if (!pending.empty()) run_pool(options, pending, report);
 
   const std::vector<RunRecord> runs = load_runs(options.out_dir, plan);
@@ -949,8 +965,7 @@ CampaignReport run_campaign(const robot::Model& model, const CampaignOptions& op
   return report;
 }
 
-MergeReport merge_campaigns(const robot::Model& model, const std::vector<std::string>& dirs, const std::string& out_dir,
-                            bool plots) {
+MergeReport merge_campaigns(const robot::Model& model, const std::vector<std::string>& dirs, const std::string& out_dir, bool plots) {
   if (dirs.empty()) throw std::invalid_argument("campaign merge needs at least one folder");
   const CampaignPlan plan = load_plan(dirs.front());
   for (const std::string& d : dirs)

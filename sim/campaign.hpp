@@ -43,13 +43,13 @@ namespace dynzone::sim {
 inline constexpr int kMaxEncounters = 1'000'000;
 
 struct CampaignPlan {
-  int runs = 100;                        ///< Random tasks; every approach runs each of them.
+  int runs = 100;  ///< Random tasks; every approach runs each of them.
   std::vector<int> approaches{1, 2, 3};
-  std::uint64_t seed = 1;                ///< Run r uses the task of seed + r.
+  std::uint64_t seed = 1;  ///< Run r uses the task of seed + r.
   safety::StopSolver solver = safety::StopSolver::kExact;
-  robot::StopEnd stop_end = robot::StopEnd::kMinimumJerk;   ///< `--stop-end free` (default) or `initial`.
-  int num_waypoints = 5;                 ///< Way points per random task (paper: 5).
-  double max_time_s = 300.0;             ///< Simulated-time limit of each run.
+  robot::StopEnd stop_end = robot::StopEnd::kMinimumJerk;  ///< `--stop-end free` (default) or `initial`.
+  int num_waypoints = 5;                                   ///< Way points per random task (paper: 5).
+  double max_time_s = 300.0;                               ///< Simulated-time limit of each run.
   HumanParams human;
 
   /// > 0: an encounter campaign (`--encounters N`, sim/encounter.hpp) of N simulations instead of
@@ -97,7 +97,7 @@ std::vector<int> parse_approaches(const std::string& list);
 struct CampaignOptions {
   CampaignPlan plan;
   Shard shard;
-  int jobs = 1;                          ///< Worker processes.
+  int jobs = 1;  ///< Worker processes.
   std::string out_dir;
   std::vector<std::string> worker_argv;  ///< The worker command; the runner appends out_dir.
   bool plots = true;
@@ -106,14 +106,14 @@ struct CampaignOptions {
 
 struct CampaignReport {
   int jobs_in_shard = 0;
-  int already_done = 0;                  ///< Found finished (resume).
-  int finished = 0;                      ///< Finished by this invocation.
-  std::vector<std::string> failures;     ///< One message per failed job.
+  int already_done = 0;               ///< Found finished (resume).
+  int finished = 0;                   ///< Finished by this invocation.
+  std::vector<std::string> failures;  ///< One message per failed job.
   bool interrupted = false;
-  bool complete = false;                 ///< Every job of the plan is in the folder.
+  bool complete = false;  ///< Every job of the plan is in the folder.
   double wall_time_s = 0.0;
-  double simulated_time_s = 0.0;         ///< Sum over the jobs finished by this invocation.
-  std::string plot_warning;              ///< Why the plots are missing, if they are.
+  double simulated_time_s = 0.0;  ///< Sum over the jobs finished by this invocation.
+  std::string plot_warning;       ///< Why the plots are missing, if they are.
 };
 
 /// Runs (or resumes) the shard's jobs and writes the summary over every run in the folder. Setup
@@ -136,8 +136,8 @@ std::string summary_markdown(const CampaignPlan& plan, const std::vector<RunReco
 
 /// Writes summary.json, summary.md, runs.csv and (if `plots`) the box plots; returns a warning
 /// when gnuplot could not make them. The model gives fig11 its torque limits.
-std::string write_summary(const std::string& dir, const robot::Model& model, const CampaignPlan& plan,
-                          const std::vector<RunRecord>& runs, bool plots);
+std::string write_summary(const std::string& dir, const robot::Model& model, const CampaignPlan& plan, const std::vector<RunRecord>& runs,
+                          bool plots);
 
 struct MergeReport {
   int runs = 0;
@@ -147,8 +147,7 @@ struct MergeReport {
 };
 /// Copies the run files of every folder into out_dir (which may be one of them) and writes the
 /// summary. The plans must be equal, and a run present in two folders must be identical.
-MergeReport merge_campaigns(const robot::Model& model, const std::vector<std::string>& dirs, const std::string& out_dir,
-                            bool plots);
+MergeReport merge_campaigns(const robot::Model& model, const std::vector<std::string>& dirs, const std::string& out_dir, bool plots);
 
 /// Creates `dir` if needed and checks that a file can be written in it; throws std::runtime_error.
 void ensure_writable_dir(const std::string& dir);

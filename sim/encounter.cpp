@@ -104,7 +104,7 @@ class ScriptBuilder {
     }
     ScriptPose reach = keys_.back().pose;
     const double r = d.uniform(0.5, 1.0);
-    const int arms = d.integer(0, 2);   // 0 left, 1 right, 2 both
+    const int arms = d.integer(0, 2);  // 0 left, 1 right, 2 both
     if (arms != 1) reach.reach_left = r;
     if (arms != 0) reach.reach_right = r;
     const double speed = d.uniform(0.5, 1.4);
@@ -139,11 +139,11 @@ double max_end_point_shift_m(const perception::HumanCapsules& a, const perceptio
 
 perception::HumanCapsules truth_capsules(const ScriptedPerson& person, double t_s, const perception::HumanBodyParams& body) {
   perception::HumanCapsules c;
-  (void)perception::human_capsules_from_skeleton(person.skeleton(t_s, 1), body, c);   // every keypoint present: always placeable
+  (void)perception::human_capsules_from_skeleton(person.skeleton(t_s, 1), body, c);  // every keypoint present: always placeable
   return c;
 }
 
-constexpr std::int64_t kLogEpoch_us = 1'000'000'000'000'000;   // a plausible log time (2001)
+constexpr std::int64_t kLogEpoch_us = 1'000'000'000'000'000;  // a plausible log time (2001)
 
 }  // namespace
 
@@ -157,7 +157,8 @@ ScriptedPerson::ScriptedPerson(std::vector<Key> keys) : keys_(std::move(keys)) {
         !std::isfinite(k.pose.reach_right))
       throw std::invalid_argument("key pose " + std::to_string(i) + " is not finite");
     if (i > 0 && !(k.t_s > keys_[i - 1].t_s))
-      throw std::invalid_argument("key pose " + std::to_string(i) + " at " + num(k.t_s) + " s does not follow " + num(keys_[i - 1].t_s) + " s");
+      throw std::invalid_argument("key pose " + std::to_string(i) + " at " + num(k.t_s) + " s does not follow " + num(keys_[i - 1].t_s) +
+                                  " s");
   }
 }
 
@@ -230,7 +231,8 @@ double ScriptedPerson::duration_for_s(const ScriptPose& from, const ScriptPose& 
 }
 
 double keypoint_noise_capsule_error_m(double noise_m) {
-  if (!(noise_m >= 0.0) || !(2.0 * noise_m < kElbowWrist_m)) throw std::invalid_argument("keypoint noise " + num(noise_m) + " m out of range");
+  if (!(noise_m >= 0.0) || !(2.0 * noise_m < kElbowWrist_m))
+    throw std::invalid_argument("keypoint noise " + num(noise_m) + " m out of range");
   // The forearm's axis end T = E + L u, u = (W - E) / |W - E|, L = elbow_fingertip - radius. With
   // E and W moved by dE, dW (each at most n): dT = dE + L du, and to first order du is the part
   // of dW - dE across u over |W - E| (at least |EW| - 2n). So dT = dE_along + (1 - k) dE_across
@@ -244,8 +246,10 @@ double keypoint_noise_capsule_error_m(double noise_m) {
 // --- the scene -------------------------------------------------------------------------------------
 
 void EncounterParams::validate() const {
-  if (num_waypoints < 1 || num_waypoints > 50) throw std::invalid_argument("encounter num_waypoints = " + std::to_string(num_waypoints) + " must be in [1, 50]");
-  if (!(v_human_mps > 0.0) || !(v_human_mps <= 5.0)) throw std::invalid_argument("encounter v_human_mps = " + num(v_human_mps) + " must be in (0, 5]");
+  if (num_waypoints < 1 || num_waypoints > 50)
+    throw std::invalid_argument("encounter num_waypoints = " + std::to_string(num_waypoints) + " must be in [1, 50]");
+  if (!(v_human_mps > 0.0) || !(v_human_mps <= 5.0))
+    throw std::invalid_argument("encounter v_human_mps = " + num(v_human_mps) + " must be in (0, 5]");
   if (!(fast_one_in == 0.0 || fast_one_in >= 1.0) || !std::isfinite(fast_one_in))
     throw std::invalid_argument("encounter fast_one_in = " + num(fast_one_in) + " must be 0 or >= 1");
   if (!(after_script_s >= 1.0) || !(after_script_s <= 600.0))
@@ -263,7 +267,7 @@ EncounterScene make_encounter(const robot::Model& model, std::uint64_t seed, con
   scene.t_wp_s = generated.t_wp_s;
 
   Draw d(seed);
-  const double v_max = std::min(1.5, 0.95 * params.v_human_mps);   // below v_h with room for the grid's rounding
+  const double v_max = std::min(1.5, 0.95 * params.v_human_mps);  // below v_h with room for the grid's rounding
   const bool draw_fast = params.fast_one_in > 0.0 && d.chance(1.0 / params.fast_one_in);
   const double bearing = d.uniform(-kPi, kPi);
   ScriptPose start;
@@ -326,7 +330,7 @@ EncounterScene make_encounter(const robot::Model& model, std::uint64_t seed, con
     scene.max_true_speed_mps = std::max(scene.max_true_speed_mps, max_end_point_shift_m(now, before) / 1e-3);
     before = now;
   }
-  scene.fast = scene.max_true_speed_mps > params.v_human_mps;   // by the truth, not by the draw
+  scene.fast = scene.max_true_speed_mps > params.v_human_mps;  // by the truth, not by the draw
   return scene;
 }
 
@@ -363,7 +367,7 @@ std::string encounter_json(const EncounterScene& scene) {
 double late_cycle_s(const EncounterScene& scene, long cycle) {
   const std::uint64_t key = mix(scene.seed) ^ (static_cast<std::uint64_t>(cycle) * 0xD1B54A32D192ED03ull);
   if (!(unit(key) < scene.late.probability)) return 0.0;
-  return std::round(unit(key + 1) * scene.late.max_late_s * 1e3) * 1e-3;   // whole control steps
+  return std::round(unit(key + 1) * scene.late.max_late_s * 1e3) * 1e-3;  // whole control steps
 }
 
 TrackerOutput tracker_output(const EncounterScene& scene) {
@@ -387,7 +391,7 @@ TrackerOutput tracker_output(const EncounterScene& scene) {
     e.list.frame_id = std::string(perception::kBaseFrameId);
     const bool empty = f.empty_one_in > 0 && d.chance(1.0 / f.empty_one_in);
     const bool dropped = inside(f.dropouts, capture_s);
-    if (was_dropped && !dropped) ++person_id;   // reacquired under a new identity
+    if (was_dropped && !dropped) ++person_id;  // reacquired under a new identity
     was_dropped = dropped;
     if (f.swap_probability > 0.0 && d.chance(f.swap_probability)) std::swap(person_id, bystander_id);
     if (!empty && !dropped) {
@@ -466,7 +470,7 @@ SimConfig encounter_config(const EncounterScene& scene, safety::Approach approac
   c.supervisor.late_allowance_s = 0.010;
   c.supervisor.deadline = safety::DeadlineRule::kLateness;
   c.supervisor.deadline_s = c.supervisor.separation.t_reaction_s;
-  c.max_time_s = scene.duration_s + 1.0;   // the tracker's lists end first
+  c.max_time_s = scene.duration_s + 1.0;  // the tracker's lists end first
   return c;
 }
 

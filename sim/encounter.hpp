@@ -84,38 +84,38 @@ class ScriptedPerson {
 /// The tracker faults of one scene (see the top).
 struct TrackerFaults {
   double rate_hz = 30.0;
-  double latency_s = 0.0;           ///< Capture → publication.
-  double latency_jitter_s = 0.0;    ///< Added per list, uniform in [0, this].
-  double noise_m = 0.0;             ///< Keypoint noise: uniform in a ball of this radius.
-  int empty_one_in = 0;             ///< A list is empty with probability 1 / this (0: never).
+  double latency_s = 0.0;         ///< Capture → publication.
+  double latency_jitter_s = 0.0;  ///< Added per list, uniform in [0, this].
+  double noise_m = 0.0;           ///< Keypoint noise: uniform in a ball of this radius.
+  int empty_one_in = 0;           ///< A list is empty with probability 1 / this (0: never).
   struct Span {
     double begin_s = 0.0, end_s = 0.0;
   };
-  std::vector<Span> dropouts;       ///< Lists arrive without the person.
-  std::vector<Span> silences;       ///< No list arrives.
-  double swap_probability = 0.0;    ///< Per list: the two people's identities are exchanged.
-  double teleport_probability = 0.0;   ///< Per list: the person is reported 2.5–4 m from the base instead.
-  double nan_probability = 0.0;     ///< Per list: a keypoint is NaN (the list is rejected whole).
-  double missing_probability = 0.0; ///< Per list and keypoint of the person: the keypoint is missing.
+  std::vector<Span> dropouts;         ///< Lists arrive without the person.
+  std::vector<Span> silences;         ///< No list arrives.
+  double swap_probability = 0.0;      ///< Per list: the two people's identities are exchanged.
+  double teleport_probability = 0.0;  ///< Per list: the person is reported 2.5–4 m from the base instead.
+  double nan_probability = 0.0;       ///< Per list: a keypoint is NaN (the list is rejected whole).
+  double missing_probability = 0.0;   ///< Per list and keypoint of the person: the keypoint is missing.
 };
 
 /// Late supervisor cycles (see SessionOptions::cycle_lateness_s).
 struct LateCycles {
-  double probability = 0.0;         ///< Per cycle.
-  double max_late_s = 0.0;          ///< A late cycle is late by a uniform [0, this].
+  double probability = 0.0;  ///< Per cycle.
+  double max_late_s = 0.0;   ///< A late cycle is late by a uniform [0, this].
 };
 
 struct EncounterParams {
-  int num_waypoints = 3;            ///< Way points of the random task.
-  double v_human_mps = 1.6;         ///< The supervisor's v_h: the person's speed limit in normal scenes.
-  double fast_one_in = 20.0;        ///< One scene in this many has a person faster than v_h (0: none).
-  double after_script_s = 10.0;     ///< The tracker keeps reporting this long after the person has left.
+  int num_waypoints = 3;         ///< Way points of the random task.
+  double v_human_mps = 1.6;      ///< The supervisor's v_h: the person's speed limit in normal scenes.
+  double fast_one_in = 20.0;     ///< One scene in this many has a person faster than v_h (0: none).
+  double after_script_s = 10.0;  ///< The tracker keeps reporting this long after the person has left.
   void validate() const;
 };
 
 struct EncounterScene {
   std::uint64_t seed = 0;
-  std::vector<robot::Vector7d> waypoints;   ///< The task; waypoints[0] is the start.
+  std::vector<robot::Vector7d> waypoints;  ///< The task; waypoints[0] is the start.
   double t_wp_s = 2.0;
   ScriptedPerson person;
   bool has_bystander = false;
@@ -141,8 +141,8 @@ double keypoint_noise_capsule_error_m(double noise_m);
 struct TrackerOutput {
   perception::SkeletonSession session;
   int lists_published = 0;
-  int lists_rejected = 0;           ///< By check_skeletons (NaN keypoints).
-  int lists_without_person = 0;     ///< Of the lists kept: without the person (empty lists, dropouts).
+  int lists_rejected = 0;        ///< By check_skeletons (NaN keypoints).
+  int lists_without_person = 0;  ///< Of the lists kept: without the person (empty lists, dropouts).
 };
 TrackerOutput tracker_output(const EncounterScene& scene);
 

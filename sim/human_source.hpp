@@ -18,16 +18,16 @@ namespace dynzone::sim {
 
 /// The human at one instant, as the supervisor sees it, and what the time series records of it.
 struct HumanObservation {
-  safety::HumanInput input;                              ///< What the supervisor checks: capsules (base frame), age, gap, fault.
+  safety::HumanInput input;  ///< What the supervisor checks: capsules (base frame), age, gap, fault.
   /// Where the people are as best known, for distances and contacts in the metrics: the newest
   /// sighting of every tracked person, not grown (the simulated human: the truth).
   safety::HumanCapsules sighted;
-  perception::TrackSummary tracks;                       ///< Sources that track people (recorded, live).
+  perception::TrackSummary tracks;  ///< Sources that track people (recorded, live).
   /// The fastest point of the true person [m/s], for sources that know the truth (encounters);
   /// NaN otherwise (the tracks' measured speed stands in).
   double true_speed_mps = std::numeric_limits<double>::quiet_NaN();
-  bool has_floor_pose = false;                           ///< The floor pose below is known (simulated human).
-  Eigen::Vector2d p_Base_m = Eigen::Vector2d::Zero();    ///< Chest axis on the floor.
+  bool has_floor_pose = false;                         ///< The floor pose below is known (simulated human).
+  Eigen::Vector2d p_Base_m = Eigen::Vector2d::Zero();  ///< Chest axis on the floor.
   double heading_rad = 0.0;
 };
 

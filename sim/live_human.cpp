@@ -17,7 +17,7 @@ void LiveHuman::observe(double t_s, HumanObservation& out) {
     sequence_ = seq;
     const bool in_base = list_.frame_id == perception::kBaseFrameId;
     if (!in_base && !X_BaseCamera_) {
-      ++frame_rejects_;   // does not refresh: the human ages and goes stale
+      ++frame_rejects_;  // does not refresh: the human ages and goes stale
     } else {
       const Eigen::Isometry3d X = in_base ? Eigen::Isometry3d::Identity() : *X_BaseCamera_;
       safety::HumanFault fault = safety::HumanFault::kNone;
@@ -35,8 +35,7 @@ void LiveHuman::observe(double t_s, HumanObservation& out) {
       // The arrival on the session clock; the capture earlier by the tracker's stated latency.
       const double arrival_s = t_s - std::chrono::duration<double>(std::chrono::steady_clock::now() - arrived).count();
       const double latency_s = list_.capture_utime_us > 0 ? 1e-6 * static_cast<double>(list_.utime_us - list_.capture_utime_us) : 0.0;
-      tracker_.update(std::span(capsules_.capsules.data(), static_cast<size_t>(capsules_.count)), arrival_s - latency_s, arrival_s,
-                      fault);
+      tracker_.update(std::span(capsules_.capsules.data(), static_cast<size_t>(capsules_.count)), arrival_s - latency_s, arrival_s, fault);
       ++lists_used_;
     }
   }

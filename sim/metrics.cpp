@@ -87,8 +87,7 @@ double min_surface_distance_m(const robot::RobotCapsules& robot, const safety::H
 
 SimMetrics compute_metrics(const TimeSeries& series, const MetricsParams& params) {
   params.validate();
-  if (series.control.empty() || series.cycles.empty())
-    throw std::invalid_argument("compute_metrics: the time series is empty");
+  if (series.control.empty() || series.cycles.empty()) throw std::invalid_argument("compute_metrics: the time series is empty");
   SimMetrics m;
   m.finished = series.finished;
   m.end_reason = series.end_reason;
@@ -129,8 +128,10 @@ SimMetrics compute_metrics(const TimeSeries& series, const MetricsParams& params
     if (contact) m.contact_qd_max_radps = std::isnan(m.contact_qd_max_radps) ? qd_norm : std::max(m.contact_qd_max_radps, qd_norm);
     const bool moving_contact = contact && !at_standstill, fast_contact = contact && active;
     if (moving_contact && !moving_contact_before) {
-      if (s.human_too_fast) ++m.contacts_fast_human;
-      else ++m.contacts_while_moving;
+      if (s.human_too_fast)
+        ++m.contacts_fast_human;
+      else
+        ++m.contacts_while_moving;
     }
     m.contacts_above_idle_speed += fast_contact && !fast_contact_before;
     moving_contact_before = moving_contact;
@@ -151,9 +152,12 @@ SimMetrics compute_metrics(const TimeSeries& series, const MetricsParams& params
     if (c.t_s >= series.t_end_s && series.finished) break;
     late_ms.push_back(1e3 * c.late_s);
     if (!c.stop_engaged) continue;
-    if (c.status == safety::CycleStatus::kDeadlineMissed) ++m.stops_for_deadline;
-    else if (safety::forces_stop(c.status)) ++m.stops_for_input;
-    else ++m.stops_for_person;
+    if (c.status == safety::CycleStatus::kDeadlineMissed)
+      ++m.stops_for_deadline;
+    else if (safety::forces_stop(c.status))
+      ++m.stops_for_input;
+    else
+      ++m.stops_for_person;
   }
   if (!late_ms.empty()) {
     auto percentile = [&](double p) {
@@ -190,23 +194,34 @@ SimMetrics compute_metrics(const TimeSeries& series, const MetricsParams& params
 
 const char* to_string(EventKind kind) {
   switch (kind) {
-    case EventKind::kStop: return "stop";
-    case EventKind::kRestart: return "restart";
-    case EventKind::kFallback: return "fallback";
-    case EventKind::kStaleInput: return "stale_input";
-    case EventKind::kError: return "error";
-    case EventKind::kPerson: return "person";
+    case EventKind::kStop:
+      return "stop";
+    case EventKind::kRestart:
+      return "restart";
+    case EventKind::kFallback:
+      return "fallback";
+    case EventKind::kStaleInput:
+      return "stale_input";
+    case EventKind::kError:
+      return "error";
+    case EventKind::kPerson:
+      return "person";
   }
   return "unknown";
 }
 
 const char* to_string(EndReason reason) {
   switch (reason) {
-    case EndReason::kFinished: return "finished";
-    case EndReason::kTimeLimit: return "time_limit";
-    case EndReason::kSourceEnded: return "source_ended";
-    case EndReason::kInterrupted: return "interrupted";
-    case EndReason::kRobotFault: return "robot_fault";
+    case EndReason::kFinished:
+      return "finished";
+    case EndReason::kTimeLimit:
+      return "time_limit";
+    case EndReason::kSourceEnded:
+      return "source_ended";
+    case EndReason::kInterrupted:
+      return "interrupted";
+    case EndReason::kRobotFault:
+      return "robot_fault";
   }
   return "unknown";
 }
@@ -286,7 +301,8 @@ void metrics_from_json(const std::string& text, const std::string& where, RunInf
     m.finished = get("finished").get<bool>();
     m.end_reason = m.finished ? EndReason::kFinished : EndReason::kTimeLimit;
     if (j.is_object() && j.contains("end_reason"))
-      for (const EndReason r : {EndReason::kFinished, EndReason::kTimeLimit, EndReason::kSourceEnded, EndReason::kInterrupted, EndReason::kRobotFault})
+      for (const EndReason r :
+           {EndReason::kFinished, EndReason::kTimeLimit, EndReason::kSourceEnded, EndReason::kInterrupted, EndReason::kRobotFault})
         if (j.at("end_reason") == to_string(r)) m.end_reason = r;
     m.t_time_s = num(get("t_time_s"));
     m.r_idle_pct = num(get("r_idle_pct"));

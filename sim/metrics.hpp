@@ -58,15 +58,15 @@ struct ControlSample {
   double t_s = 0.0;
   robot::Vector7d q_rad = robot::Vector7d::Zero();
   robot::Vector7d qd_radps = robot::Vector7d::Zero();
-  robot::Vector7d tau_Nm = robot::Vector7d::Zero();      ///< Motor torque applied over the step.
-  robot::Vector7d q_ref_rad = robot::Vector7d::Zero();   ///< The supervisor's reference at t_s.
-  bool tau_clamped = false;                              ///< The controller clamped a torque to its limit.
-  double tracking_error_m = 0.0;                         ///< Largest capsule end-point distance, measured vs reference pose.
-  double min_distance_m = 0.0;                           ///< Robot (measured) to human (as sighted), surface distance.
+  robot::Vector7d tau_Nm = robot::Vector7d::Zero();     ///< Motor torque applied over the step.
+  robot::Vector7d q_ref_rad = robot::Vector7d::Zero();  ///< The supervisor's reference at t_s.
+  bool tau_clamped = false;                             ///< The controller clamped a torque to its limit.
+  double tracking_error_m = 0.0;                        ///< Largest capsule end-point distance, measured vs reference pose.
+  double min_distance_m = 0.0;                          ///< Robot (measured) to human (as sighted), surface distance.
   bool human_in_workspace = false;
-  double human_speed_mps = 0.0;                          ///< Fastest tracked person's measured speed.
-  bool human_too_fast = false;                           ///< A person was measured faster than v_h within the last second.
-  Eigen::Vector2d human_p_Base_m = Eigen::Vector2d::Zero();   ///< Chest axis on the floor.
+  double human_speed_mps = 0.0;                              ///< Fastest tracked person's measured speed.
+  bool human_too_fast = false;                               ///< A person was measured faster than v_h within the last second.
+  Eigen::Vector2d human_p_Base_m = Eigen::Vector2d::Zero();  ///< Chest axis on the floor.
   double human_heading_rad = 0.0;
 };
 
@@ -77,18 +77,18 @@ struct CycleSample {
   safety::CycleStatus status = safety::CycleStatus::kOk;
   bool stop_engaged = false;
   bool restart_engaged = false;
-  double stop_start_s = 0.0;          ///< With stop_engaged: when the engaged stop begins.
-  double stop_duration_s = 0.0;       ///< With stop_engaged: the engaged stop's duration.
-  double t_stop_s = 0.0;              ///< Stop time of this cycle's zones.
-  double late_s = 0.0;                ///< How late the cycle started (real time; 0 on the simulated clock).
+  double stop_start_s = 0.0;     ///< With stop_engaged: when the engaged stop begins.
+  double stop_duration_s = 0.0;  ///< With stop_engaged: the engaged stop's duration.
+  double t_stop_s = 0.0;         ///< Stop time of this cycle's zones.
+  double late_s = 0.0;           ///< How late the cycle started (real time; 0 on the simulated clock).
   std::array<double, robot::kNumCapsules> r_sz_m{};
   int target_waypoint = 1;
-  std::array<safety::Capsule, robot::kNumCapsules> zones{};   ///< Zone capsules (axis, radius r_SZ), for overlays.
-  safety::HumanCapsules human;        ///< The human capsules the supervisor saw.
-  double human_age_s = 0.0;           ///< Their age; NaN when no human data was known.
-  double human_gap_s = 0.0;           ///< Since the newest list arrived; NaN when none was known.
-  double min_distance_m = 0.0;        ///< Robot (r_v) to human surface distance the supervisor measured.
-  double zone_clearance_m = 0.0;      ///< The tightest zone–human clearance of the cycle's check (< 0: touching).
+  std::array<safety::Capsule, robot::kNumCapsules> zones{};  ///< Zone capsules (axis, radius r_SZ), for overlays.
+  safety::HumanCapsules human;                               ///< The human capsules the supervisor saw.
+  double human_age_s = 0.0;                                  ///< Their age; NaN when no human data was known.
+  double human_gap_s = 0.0;                                  ///< Since the newest list arrived; NaN when none was known.
+  double min_distance_m = 0.0;                               ///< Robot (r_v) to human surface distance the supervisor measured.
+  double zone_clearance_m = 0.0;                             ///< The tightest zone–human clearance of the cycle's check (< 0: touching).
 };
 
 /// What a session reports besides its samples, in the values of hrc.event_t's kinds.
@@ -101,7 +101,7 @@ const char* to_string(EventKind kind);
 struct SessionEvent {
   double t_s = 0.0;
   EventKind kind = EventKind::kStop;
-  std::string text;                   ///< What happened, with the values (3 decimals).
+  std::string text;  ///< What happened, with the values (3 decimals).
 };
 
 /// Why a session ended.
@@ -109,19 +109,19 @@ enum class EndReason { kFinished, kTimeLimit, kSourceEnded, kInterrupted, kRobot
 const char* to_string(EndReason reason);
 
 struct TimeSeries {
-  double dt_s = 1e-3;                 ///< Control step.
-  double t_reaction_s = 0.005;        ///< Supervisor period t_r.
+  double dt_s = 1e-3;           ///< Control step.
+  double t_reaction_s = 0.005;  ///< Supervisor period t_r.
   std::vector<ControlSample> control;
   std::vector<CycleSample> cycles;
   std::vector<SessionEvent> events;
-  double t_end_s = 0.0;               ///< T-TIME (see the top).
-  bool finished = false;              ///< False when the time limit (or the end of the human source) ended the session.
+  double t_end_s = 0.0;   ///< T-TIME (see the top).
+  bool finished = false;  ///< False when the time limit (or the end of the human source) ended the session.
   EndReason end_reason = EndReason::kFinished;
 };
 
 struct MetricsParams {
-  double idle_threshold_radps = 1e-3;   ///< R-IDLE threshold on |qd| (paper §4.2).
-  double r_ws_m = 0.855;                ///< Horizontal reach of the arm (paper §4.3).
+  double idle_threshold_radps = 1e-3;  ///< R-IDLE threshold on |qd| (paper §4.2).
+  double r_ws_m = 0.855;               ///< Horizontal reach of the arm (paper §4.3).
   void validate() const;
 };
 
@@ -146,27 +146,27 @@ struct SimMetrics {
   double c_act_ws_pct = 0.0;          ///< NaN if the human never entered the workspace.
   double human_in_workspace_s = 0.0;  ///< Time the human spent (at least partially) in the workspace.
   int r_stops = 0;
-  double stops_per_min = 0.0;         ///< r_stops per minute of T-TIME.
-  int stops_for_person = 0;           ///< Stops engaged because a zone touched a person.
-  int stops_for_input = 0;            ///< ... because the human or robot input was stale or invalid.
-  int stops_for_deadline = 0;         ///< ... because a cycle was late or slow (real time).
-  double late_p50_ms = 0.0;           ///< Cycle lateness percentiles (0 on the simulated clock).
+  double stops_per_min = 0.0;  ///< r_stops per minute of T-TIME.
+  int stops_for_person = 0;    ///< Stops engaged because a zone touched a person.
+  int stops_for_input = 0;     ///< ... because the human or robot input was stale or invalid.
+  int stops_for_deadline = 0;  ///< ... because a cycle was late or slow (real time).
+  double late_p50_ms = 0.0;    ///< Cycle lateness percentiles (0 on the simulated clock).
   double late_p99_ms = 0.0;
   double late_max_ms = 0.0;
-  double human_fastest_mps = 0.0;     ///< Fastest tracked person speed measured (0 without tracking).
-  int human_too_fast_events = 0;      ///< Episodes of a person measured faster than v_h.
-  int contacts_fast_human = 0;        ///< Contacts while moving within 1 s of such a measurement (outside the assumption).
+  double human_fastest_mps = 0.0;  ///< Fastest tracked person speed measured (0 without tracking).
+  int human_too_fast_events = 0;   ///< Episodes of a person measured faster than v_h.
+  int contacts_fast_human = 0;     ///< Contacts while moving within 1 s of such a measurement (outside the assumption).
   double t_stop_rms_s = 0.0;
   std::array<double, robot::kNumCapsules> r_sz_rms_m{};
-  robot::Vector7d tau_stop_max_Nm = robot::Vector7d::Zero();   ///< NaN without a stop.
+  robot::Vector7d tau_stop_max_Nm = robot::Vector7d::Zero();  ///< NaN without a stop.
   double min_distance_m = 0.0;
   int contacts_while_moving = 0;
   int contacts_above_idle_speed = 0;
   double contact_qd_max_radps = 0.0;  ///< Largest |qd| while in contact; NaN without a contact.
   double tracking_rms_rad = 0.0;
   double tracking_max_rad = 0.0;
-  double tracking_max_m = 0.0;        ///< Largest Cartesian tracking error of a capsule end point (what ξ must cover).
-  int tau_clamped_steps = 0;          ///< Control steps in which the controller hit a torque limit.
+  double tracking_max_m = 0.0;  ///< Largest Cartesian tracking error of a capsule end point (what ξ must cover).
+  int tau_clamped_steps = 0;    ///< Control steps in which the controller hit a torque limit.
   /// Times of the way-point arrivals: the first cycle heading for the next way point, then T-TIME.
   std::vector<double> waypoint_times_s;
 };
@@ -185,9 +185,9 @@ struct RunInfo {
   int approach = 1;
   std::string solver = "exact";
   std::string stop_end = "free";  ///< robot::to_string(StopEnd).
-  std::string task;             ///< "random" or the scenario's name.
-  std::int64_t seed = -1;       ///< The random task's seed; -1 for a scenario.
-  int run = -1;                 ///< Index within a campaign; -1 for a single simulation.
+  std::string task;               ///< "random" or the scenario's name.
+  std::int64_t seed = -1;         ///< The random task's seed; -1 for a scenario.
+  int run = -1;                   ///< Index within a campaign; -1 for a single simulation.
 };
 
 /// A metrics.json read back, with its job number in a campaign.

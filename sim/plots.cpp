@@ -38,12 +38,12 @@ std::string run_gnuplot(const std::string& dir, const std::string& script) {
   pid_t pid = -1;
   const int rc = posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv, environ);
   posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return "gnuplot could not be started (" + std::string(std::strerror(rc)) + "); run `cd " + dir + " && gnuplot " + script + "`";
+  if (rc != 0)
+    return "gnuplot could not be started (" + std::string(std::strerror(rc)) + "); run `cd " + dir + " && gnuplot " + script + "`";
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    return "gnuplot failed on " + dir + "/" + script + " (see " + dir + "/gnuplot.log)";
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return "gnuplot failed on " + dir + "/" + script + " (see " + dir + "/gnuplot.log)";
   return "";
 }
 
@@ -149,8 +149,9 @@ std::string box_panel(const std::vector<RunRecord>& runs, const std::vector<RunG
       const double x = clustered ? static_cast<double>(g + 1) + (static_cast<double>(i) - 0.5 * static_cast<double>(n - 1)) * width
                                  : static_cast<double>(i + 1);
       const int k = id++;
-      data << "$box" << k << " << EOD\n" << x << " " << b.q1 << " " << b.whisker_low << " " << b.whisker_high << " " << b.q3 << " "
-           << b.median << "\nEOD\n$out" << k << " << EOD\n";
+      data << "$box" << k << " << EOD\n"
+           << x << " " << b.q1 << " " << b.whisker_low << " " << b.whisker_high << " " << b.q3 << " " << b.median << "\nEOD\n$out" << k
+           << " << EOD\n";
       for (double o : b.outliers) data << x << " " << o << "\n";
       data << (b.outliers.empty() ? "NaN NaN\n" : "") << "EOD\n";
       const std::string colour = std::string("lc rgb '") + kColours[i % 7] + "'";
@@ -198,15 +199,15 @@ BoxStats box_stats(const std::vector<double>& values) {
   return b;
 }
 
-std::string write_sim_plots(const std::string& dir, const TimeSeries& series, const SimMetrics& metrics,
-                            const robot::Vector7d& tau_max_Nm, double r_ws_m) {
+std::string write_sim_plots(const std::string& dir, const TimeSeries& series, const SimMetrics& metrics, const robot::Vector7d& tau_max_Nm,
+                            double r_ws_m) {
   const std::string marks = stop_and_waypoint_marks(series, metrics);
   std::ostringstream g;
   g << "# The paper's Fig. 7 from control.csv and cycles.csv (written by dynzone sim).\n"
     << "set terminal pngcairo size 1200,1800 font 'Sans,10'\nset output 'fig7.png'\n"
     << "set datafile separator ','\nset datafile columnheaders\nset grid\nset key outside right top\n"
-    << "set xrange [0:" << series.t_end_s << "]\nset lmargin 10\nset rmargin 14\n" << marks
-    << "set multiplot layout 6,1 title 'Grey: safety stops; black lines: way points reached'\n"
+    << "set xrange [0:" << series.t_end_s << "]\nset lmargin 10\nset rmargin 14\n"
+    << marks << "set multiplot layout 6,1 title 'Grey: safety stops; black lines: way points reached'\n"
     << "set ylabel 'q [rad]'\nset title '(a) joint positions'\n"
     << "plot for [i=1:7] 'control.csv' every 5 using 1:(column(1+i)) with lines lw 1.2 title sprintf('q_%d', i)\n"
     << "set ylabel 'qd [rad/s]'\nset title '(b) joint velocities'\n"
@@ -227,25 +228,24 @@ std::string write_sim_plots(const std::string& dir, const TimeSeries& series, co
 
   // A tracked (recorded or live) person has a position (the chest's middle on the floor) but no
   // heading: its panel is left out.
-  const bool has_heading = std::any_of(series.control.begin(), series.control.end(),
-                                       [](const ControlSample& c) { return std::isfinite(c.human_heading_rad); });
+  const bool has_heading =
+      std::any_of(series.control.begin(), series.control.end(), [](const ControlSample& c) { return std::isfinite(c.human_heading_rad); });
   std::ostringstream h;
   h << "# The paper's Fig. 8 (human position, base frame) and the human-robot distance, from control.csv.\n"
     << "set terminal pngcairo size 1200," << (has_heading ? 900 : 650) << " font 'Sans,10'\nset output 'fig8.png'\n"
     << "set datafile separator ','\nset datafile columnheaders\nset grid\nset key outside right top\n"
-    << "set xrange [0:" << series.t_end_s << "]\nset lmargin 10\nset rmargin 14\n" << marks
-    << "set multiplot layout " << (has_heading ? 3 : 2) << ",1 title '"
-    << (has_heading ? "Simulated human" : "Tracked human") << " (grey: safety stops)'\n"
-    << "set ylabel '[m]'\nset title 'human position x_h, y_h (" << (has_heading ? "z_h = 0, on the floor" : "middle of the first chest capsule")
-    << ")'\n"
+    << "set xrange [0:" << series.t_end_s << "]\nset lmargin 10\nset rmargin 14\n"
+    << marks << "set multiplot layout " << (has_heading ? 3 : 2) << ",1 title '" << (has_heading ? "Simulated human" : "Tracked human")
+    << " (grey: safety stops)'\n"
+    << "set ylabel '[m]'\nset title 'human position x_h, y_h ("
+    << (has_heading ? "z_h = 0, on the floor" : "middle of the first chest capsule") << ")'\n"
     << "plot 'control.csv' every 5 using 1:34 with lines lw 1.2 title 'x_h', '' every 5 using 1:35 with lines lw 1.2 title 'y_h'\n";
   if (has_heading)
     h << "set ylabel '[rad]'\nset title 'heading theta_h (modulo 2 pi: points, so that the wrap draws no line)'\n"
       << "set yrange [0:2*pi]\nset ytics ('0' 0, 'pi/2' pi/2, 'pi' pi, '3pi/2' 3*pi/2, '2pi' 2*pi)\n"
       << "plot 'control.csv' every 5 using 1:(column(36) - 2*pi*floor(column(36)/(2*pi))) with points pt 7 ps 0.3 title 'theta_h'\n"
       << "set autoscale y\nset ytics autofreq\n";
-  h
-    << "set ylabel '[m]'\nset xlabel 'time [s]'\nset y2tics 0, 1, 1\nset y2range [-0.1:3]\nset key inside top center horizontal opaque\n"
+  h << "set ylabel '[m]'\nset xlabel 'time [s]'\nset y2tics 0, 1, 1\nset y2range [-0.1:3]\nset key inside top center horizontal opaque\n"
     << "set title 'smallest human-robot capsule distance; human in the workspace (right axis)'\n"
     << "plot 'control.csv' every 5 using 1:32 with lines lw 1.2 title 'distance', "
        "'' every 5 using 1:33 axes x1y2 with steps lc rgb '#2ca02c' title 'in workspace'\n"
@@ -266,8 +266,10 @@ std::string runs_csv(const std::vector<RunRecord>& runs) {
   for (const RunRecord& r : runs) {
     for (size_t i = 0; i < columns.size(); ++i) {
       const double v = columns[i].value(r);
-      if (std::isnan(v)) std::snprintf(b, sizeof b, "NaN");
-      else std::snprintf(b, sizeof b, "%.9g", v);
+      if (std::isnan(v))
+        std::snprintf(b, sizeof b, "NaN");
+      else
+        std::snprintf(b, sizeof b, "%.9g", v);
       out << (i ? "," : "") << b;
     }
     out << "\n";
@@ -301,22 +303,24 @@ std::string write_campaign_plots(const std::string& dir, const std::vector<RunRe
   std::ostringstream data, panels;
   panels << "set multiplot layout 2," << (panels_ab ? 3 : 2) << " title " << quoted(title.str()) << "\n";
   if (panels_ab) {
-    panels << "set title '(a) RMS stop time'\nset ylabel 't_s [s]'\n" << box_panel(runs, dynamic, {"t_stop_rms_s"}, {}, id, data)
+    panels << "set title '(a) RMS stop time'\nset ylabel 't_s [s]'\n"
+           << box_panel(runs, dynamic, {"t_stop_rms_s"}, {}, id, data)
            << "set title '(b) RMS safety zone radii'\nset ylabel 'r_{SZ} [m]'\nset key top left\n"
            << box_panel(runs, dynamic, {"r_sz1_m", "r_sz2_m", "r_sz3_m", "r_sz4_m"}, {"r_{SZ,1}", "r_{SZ,2}", "r_{SZ,3}", "r_{SZ,4}"}, id,
                         data)
            << "unset key\n";
   }
-  panels << "set title '(c) T-TIME'\nset ylabel 'T-TIME [s]'\nset yrange [0:*]\n" << box_panel(runs, all, {"t_time_s"}, {}, id, data)
-         << "set title '(d) R-IDLE'\nset ylabel 'R-IDLE [%]'\nset yrange [0:105]\n"
-         << box_panel(runs, all, {"r_idle_pct"}, {}, id, data)
-         << "set title '(e) C-ACT-WS'\nset ylabel 'C-ACT-WS [%]'\n" << box_panel(runs, all, {"c_act_ws_pct"}, {}, id, data)
+  panels << "set title '(c) T-TIME'\nset ylabel 'T-TIME [s]'\nset yrange [0:*]\n"
+         << box_panel(runs, all, {"t_time_s"}, {}, id, data) << "set title '(d) R-IDLE'\nset ylabel 'R-IDLE [%]'\nset yrange [0:105]\n"
+         << box_panel(runs, all, {"r_idle_pct"}, {}, id, data) << "set title '(e) C-ACT-WS'\nset ylabel 'C-ACT-WS [%]'\n"
+         << box_panel(runs, all, {"c_act_ws_pct"}, {}, id, data)
          << "set title '(f) R-STOPS'\nset ylabel 'R-STOPS [no.]'\nset yrange [0:*]\n"
-         << box_panel(runs, all, {"r_stops"}, {}, id, data)
-         << "unset multiplot\n";
-  write_text(dir + "/fig10.gp", "# The paper's Fig. 10 (written by dynzone campaign): box statistics inline, the values in runs.csv.\n"
-                                "set terminal pngcairo size 1500," + std::to_string(panels_ab ? 1000 : 700) +
-                                    " font 'Sans,10'\nset output 'fig10.png'\n" + box_style() + data.str() + panels.str());
+         << box_panel(runs, all, {"r_stops"}, {}, id, data) << "unset multiplot\n";
+  write_text(dir + "/fig10.gp",
+             "# The paper's Fig. 10 (written by dynzone campaign): box statistics inline, the values in runs.csv.\n"
+             "set terminal pngcairo size 1500," +
+                 std::to_string(panels_ab ? 1000 : 700) + " font 'Sans,10'\nset output 'fig10.png'\n" + box_style() + data.str() +
+                 panels.str());
 
   std::ostringstream data11, panels11;
   panels11 << "set multiplot layout 1,2 title 'Largest |tau_i| while braking (limits dashed)'\n"
@@ -327,12 +331,13 @@ std::string write_campaign_plots(const std::string& dir, const std::vector<RunRe
                         {"joint 1", "joint 2", "joint 3", "joint 4"}, id, data11)
            << "unset arrow 1\nset title 'joints 5-7'\nset yrange [0:" << 1.1 * tau_max_Nm[4] << "]\n"
            << "set arrow 2 from 0.4, " << tau_max_Nm[4] << " to 3.6, " << tau_max_Nm[4] << " nohead dt 2 lc rgb 'black' front\n"
-           << box_panel(runs, all, {"tau_stop_max5_Nm", "tau_stop_max6_Nm", "tau_stop_max7_Nm"}, {"joint 5", "joint 6", "joint 7"},
-                        id, data11)
+           << box_panel(runs, all, {"tau_stop_max5_Nm", "tau_stop_max6_Nm", "tau_stop_max7_Nm"}, {"joint 5", "joint 6", "joint 7"}, id,
+                        data11)
            << "unset multiplot\n";
-  write_text(dir + "/fig11.gp", "# The paper's Fig. 11: the largest |tau_i| while braking, per joint and approach; box statistics inline.\n"
-                                "set terminal pngcairo size 1400,600 font 'Sans,10'\nset output 'fig11.png'\n" + box_style() +
-                                    data11.str() + panels11.str());
+  write_text(dir + "/fig11.gp",
+             "# The paper's Fig. 11: the largest |tau_i| while braking, per joint and approach; box statistics inline.\n"
+             "set terminal pngcairo size 1400,600 font 'Sans,10'\nset output 'fig11.png'\n" +
+                 box_style() + data11.str() + panels11.str());
 
   std::string warning = run_gnuplot(dir, "fig10.gp");
   if (warning.empty()) warning = run_gnuplot(dir, "fig11.gp");
@@ -372,9 +377,10 @@ std::string write_encounter_plots(const std::string& dir, const std::vector<RunR
          << box_panel(runs, groups, {"t_time_finished_s"}, {}, id, data)
          << "set title '(d) R-IDLE'\nset ylabel 'R-IDLE [%]'\nset yrange [0:105]\n"
          << box_panel(runs, groups, {"r_idle_pct"}, {}, id, data) << "unset multiplot\n";
-  write_text(dir + "/encounters.gp", "# Encounter campaign (written by dynzone campaign --encounters): box statistics inline, the values in runs.csv.\n"
-                                     "set terminal pngcairo size 1400,900 font 'Sans,10'\nset output 'encounters.png'\n" + box_style() +
-                                         data.str() + panels.str());
+  write_text(dir + "/encounters.gp",
+             "# Encounter campaign (written by dynzone campaign --encounters): box statistics inline, the values in runs.csv.\n"
+             "set terminal pngcairo size 1400,900 font 'Sans,10'\nset output 'encounters.png'\n" +
+                 box_style() + data.str() + panels.str());
   return run_gnuplot(dir, "encounters.gp");
 }
 

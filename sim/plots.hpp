@@ -32,8 +32,8 @@ namespace dynzone::sim {
 
 /// fig7 and fig8 from DIR/control.csv and DIR/cycles.csv. Returns an empty string, or a warning
 /// saying why gnuplot failed (the scripts are written regardless).
-std::string write_sim_plots(const std::string& dir, const TimeSeries& series, const SimMetrics& metrics,
-                            const robot::Vector7d& tau_max_Nm, double r_ws_m);
+std::string write_sim_plots(const std::string& dir, const TimeSeries& series, const SimMetrics& metrics, const robot::Vector7d& tau_max_Nm,
+                            double r_ws_m);
 
 /// Box-plot statistics of the non-NaN values: quartiles by linear interpolation between the order
 /// statistics (q_p at position p (n - 1) of the sorted values; R's default, Hyndman–Fan type 7),

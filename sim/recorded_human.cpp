@@ -7,9 +7,7 @@
 namespace dynzone::sim {
 namespace {
 
-safety::Capsule transformed(const safety::Capsule& c, const Eigen::Isometry3d& X) {
-  return {{X * c.axis.a_m, X * c.axis.b_m}, c.radius_m};
-}
+safety::Capsule transformed(const safety::Capsule& c, const Eigen::Isometry3d& X) { return {{X * c.axis.a_m, X * c.axis.b_m}, c.radius_m}; }
 
 }  // namespace
 
@@ -60,9 +58,7 @@ RecordedHuman::RecordedHuman(const perception::SkeletonSession& session, const R
   period_s_ = frames_.size() > 1 ? duration_s() * n / (n - 1.0) : 1.0 / 30.0;
 }
 
-double RecordedHuman::end_time_s() const {
-  return params_.loop ? std::numeric_limits<double>::infinity() : period_s_;
-}
+double RecordedHuman::end_time_s() const { return params_.loop ? std::numeric_limits<double>::infinity() : period_s_; }
 
 void RecordedHuman::observe(double t_s, HumanObservation& out) {
   out.has_floor_pose = false;

@@ -38,8 +38,8 @@ namespace dynzone::sim {
 
 struct RecordedHumanParams {
   perception::HumanBodyParams body;
-  bool loop = true;                                 ///< See "End" above.
-  std::optional<Eigen::Isometry3d> X_BaseCamera;    ///< For lists not in the base frame.
+  bool loop = true;                               ///< See "End" above.
+  std::optional<Eigen::Isometry3d> X_BaseCamera;  ///< For lists not in the base frame.
   perception::PersonTrackerParams tracker;
 };
 
@@ -65,15 +65,15 @@ class RecordedHuman final : public HumanSource {
 
  private:
   struct Frame {
-    double receipt_s = 0.0;   // log time since the first list
-    double capture_s = 0.0;   // capture time on the same axis
+    double receipt_s = 0.0;  // log time since the first list
+    double capture_s = 0.0;  // capture time on the same axis
     bool placeable = true;
     safety::HumanCapsules capsules;
   };
   std::vector<Frame> frames_;
   RecordedHumanParams params_;
   perception::PersonTracker tracker_;
-  size_t next_ = 0;   // the next list to hand to the tracker in this lap
+  size_t next_ = 0;  // the next list to hand to the tracker in this lap
   double period_s_ = 0.0;
   int unplaceable_ = 0;
   int max_people_ = 0;

@@ -24,9 +24,7 @@ std::string num(double v) {
   return s.str();
 }
 
-int steps_per_cycle(const SimConfig& c) {
-  return static_cast<int>(std::lround(c.supervisor.separation.t_reaction_s / c.dt_s));
-}
+int steps_per_cycle(const SimConfig& c) { return static_cast<int>(std::lround(c.supervisor.separation.t_reaction_s / c.dt_s)); }
 
 void check_waypoints(const robot::Model& model, const robot::WaypointTrajectory& task) {
   const robot::JointLimits& L = model.limits;
@@ -85,14 +83,16 @@ class EventTracker {
           break;
         case CycleStatus::kHumanStale:
           e.kind = EventKind::kStaleInput;
-          if (!human.known) e.text = "no human data: human unknown";
+          if (!human.known)
+            e.text = "no human data: human unknown";
           else if (!(human.gap_s <= params_.max_human_gap_s))
             e.text = format("no skeleton list for %.3f s, limit %.3f s (--max-gap): human unknown", human.gap_s, params_.max_human_gap_s);
           else {
             const double latency_s = human.age_s - human.gap_s;
-            e.text = format("human data %.3f s old (%.3f s of it the tracker's latency, %.3f s since the newest list arrived), "
-                            "limit %.3f s (--max-age): human unknown",
-                            human.age_s, latency_s, human.gap_s, params_.max_human_age_s);
+            e.text = format(
+                "human data %.3f s old (%.3f s of it the tracker's latency, %.3f s since the newest list arrived), "
+                "limit %.3f s (--max-age): human unknown",
+                human.age_s, latency_s, human.gap_s, params_.max_human_age_s);
             // The tracker's latency plus 0.1 s: three frames of a 30 Hz tracker. Where the limit
             // already allows that, the lists came late or were lost: no other limit to suggest.
             const double suggested_s = std::ceil(100.0 * (latency_s + 0.1) - 1e-6) / 100.0;
@@ -131,8 +131,7 @@ class EventTracker {
       std::string why = safety::forces_stop(out.status)
                             ? std::string("input ") + safety::to_string(out.status)
                             : "zone " + std::to_string(out.check.robot_capsule + 1) + " meets human capsule " +
-                                  std::to_string(out.check.human_capsule + 1) +
-                                  format(" (clearance %.3f m)", out.check.zone_clearance_m);
+                                  std::to_string(out.check.human_capsule + 1) + format(" (clearance %.3f m)", out.check.zone_clearance_m);
       events.push_back({out.t_s, EventKind::kStop,
                         "stop: " + why +
                             (out.stop_duration_s > 0.0 ? format(", braking %.3f s from t = %.3f s", out.stop_duration_s, out.stop_start_s)
@@ -183,8 +182,7 @@ void SimConfig::validate() const {
   const int n = steps_per_cycle(*this);
   if (n < 1 || std::abs(n * dt_s - t_r) > 1e-12 * t_r)
     throw std::invalid_argument("the supervisor period t_reaction_s = " + num(t_r) + " must be a whole multiple of dt_s = " + num(dt_s));
-  if (!(max_time_s > 0.0) || !std::isfinite(max_time_s))
-    throw std::invalid_argument("max_time_s = " + num(max_time_s) + " must be > 0");
+  if (!(max_time_s > 0.0) || !std::isfinite(max_time_s)) throw std::invalid_argument("max_time_s = " + num(max_time_s) + " must be > 0");
 }
 
 SimResult run_simulation(const robot::Model& model, const robot::WaypointTrajectory& task, const SimConfig& config) {
@@ -192,8 +190,8 @@ SimResult run_simulation(const robot::Model& model, const robot::WaypointTraject
   const SimulatedHuman human(config.human);
   const double v_h = config.supervisor.separation.v_human_mps;
   if (human.max_point_speed_mps() > v_h + 1e-6)
-    throw std::invalid_argument("the simulated human's " + std::string(human_capsule_name(human.max_speed_capsule())) +
-                                " moves at " + num(human.max_point_speed_mps()) + " m/s (lap time " + num(human.max_speed_time_s()) +
+    throw std::invalid_argument("the simulated human's " + std::string(human_capsule_name(human.max_speed_capsule())) + " moves at " +
+                                num(human.max_point_speed_mps()) + " m/s (lap time " + num(human.max_speed_time_s()) +
                                 " s), faster than the supervisor's v_h = " + num(v_h) + " m/s");
   SimulatedHumanSource source(human);
   return run_session(model, task, config, source);
@@ -230,10 +228,10 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
   const bool inject_lateness = static_cast<bool>(options.cycle_lateness_s);
   if (inject_lateness && options.realtime)
     throw std::invalid_argument("late cycles are injected on the simulated clock only; a real-time session measures its lateness");
-  long next_cycle = 0;         // the next supervisor cycle to run
-  long next_cycle_step = 0;    // the step it runs at: its due step plus its injected lateness
+  long next_cycle = 0;       // the next supervisor cycle to run
+  long next_cycle_step = 0;  // the step it runs at: its due step plus its injected lateness
   bool next_cycle_timed = !inject_lateness;
-  const auto clock_begin = std::chrono::steady_clock::now();   // session time 0 on the wall clock (realtime)
+  const auto clock_begin = std::chrono::steady_clock::now();  // session time 0 on the wall clock (realtime)
   for (long k = 0;; ++k) {
     const double t = static_cast<double>(k) * config.dt_s;
     double wall_late_s = 0.0;
@@ -307,11 +305,16 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
       }
       EndReason reason = EndReason::kFinished;
       end = true;
-      if (out.state == safety::SupervisorState::kFinished) reason = EndReason::kFinished;
-      else if (k >= max_steps) reason = EndReason::kTimeLimit;
-      else if (t0 >= source_end_s) reason = EndReason::kSourceEnded;
-      else if (options.interrupt && options.interrupt->load(std::memory_order_relaxed)) reason = EndReason::kInterrupted;
-      else end = false;
+      if (out.state == safety::SupervisorState::kFinished)
+        reason = EndReason::kFinished;
+      else if (k >= max_steps)
+        reason = EndReason::kTimeLimit;
+      else if (t0 >= source_end_s)
+        reason = EndReason::kSourceEnded;
+      else if (options.interrupt && options.interrupt->load(std::memory_order_relaxed))
+        reason = EndReason::kInterrupted;
+      else
+        end = false;
       if (end) {
         series.t_end_s = t0;
         series.finished = reason == EndReason::kFinished;
@@ -330,7 +333,8 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
     const robot::RobotCapsules at = robot::robot_capsules(model, robot::forward_kinematics(model, measured.q_rad));
     const robot::RobotCapsules wanted = robot::robot_capsules(model, robot::forward_kinematics(model, ref.q_rad));
     for (int c = 0; c < robot::kNumCapsules; ++c)
-      s.tracking_error_m = std::max({s.tracking_error_m, (at[c].a_Base_m - wanted[c].a_Base_m).norm(), (at[c].b_Base_m - wanted[c].b_Base_m).norm()});
+      s.tracking_error_m =
+          std::max({s.tracking_error_m, (at[c].a_Base_m - wanted[c].a_Base_m).norm(), (at[c].b_Base_m - wanted[c].b_Base_m).norm()});
     s.min_distance_m = min_surface_distance_m(at, observed.sighted);
     s.human_in_workspace = human_in_workspace(observed.sighted, config.metrics.r_ws_m);
     s.human_speed_mps = std::isnan(observed.true_speed_mps) ? observed.tracks.fastest_mps : observed.true_speed_mps;
@@ -343,8 +347,8 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
       // A tracked person: the middle of the first chest capsule on the floor; no heading.
       constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
       const safety::HumanCapsules& h = observed.sighted;
-      s.human_p_Base_m = h.count > 0 ? Eigen::Vector2d(0.5 * (h.capsules[0].axis.a_m + h.capsules[0].axis.b_m).head<2>())
-                                     : Eigen::Vector2d(kNaN, kNaN);
+      s.human_p_Base_m =
+          h.count > 0 ? Eigen::Vector2d(0.5 * (h.capsules[0].axis.a_m + h.capsules[0].axis.b_m).head<2>()) : Eigen::Vector2d(kNaN, kNaN);
       s.human_heading_rad = kNaN;
     }
     series.control.push_back(s);

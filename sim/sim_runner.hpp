@@ -50,8 +50,8 @@ struct SimConfig {
   robot::TrackingControllerParams controller;
   HumanParams human;
   MetricsParams metrics;
-  double dt_s = 1e-3;           ///< Plant and controller step (paper §4.3); t_r must be a whole multiple.
-  double max_time_s = 300.0;    ///< The run gives up (finished = false) after this simulated time.
+  double dt_s = 1e-3;         ///< Plant and controller step (paper §4.3); t_r must be a whole multiple.
+  double max_time_s = 300.0;  ///< The run gives up (finished = false) after this simulated time.
 
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
@@ -60,7 +60,7 @@ struct SimConfig {
 struct SimResult {
   TimeSeries series;
   SimMetrics metrics;
-  double wall_time_s = 0.0;     ///< Wall-clock time of the run (not deterministic).
+  double wall_time_s = 0.0;  ///< Wall-clock time of the run (not deterministic).
 };
 
 /// Watches a running session: telemetry, live video. Called on the runner's thread between
@@ -70,8 +70,8 @@ class SessionObserver {
   struct Cycle {
     const safety::CycleOutput& out;
     const robot::JointState& measured;
-    const robot::JointState& reference;   ///< The reference at the cycle time.
-    const robot::Vector7d& tau_Nm;        ///< The joint torque of the last control step (commanded in process, measured over LCM).
+    const robot::JointState& reference;  ///< The reference at the cycle time.
+    const robot::Vector7d& tau_Nm;       ///< The joint torque of the last control step (commanded in process, measured over LCM).
     const HumanObservation& human;
   };
   virtual ~SessionObserver() = default;
@@ -80,9 +80,9 @@ class SessionObserver {
 };
 
 struct SessionOptions {
-  SessionObserver* observer = nullptr;         ///< Optional.
-  bool realtime = false;                       ///< Pace the session to the steady clock (see the top).
-  const std::atomic<bool>* interrupt = nullptr; ///< When it becomes true the session ends at the next cycle.
+  SessionObserver* observer = nullptr;           ///< Optional.
+  bool realtime = false;                         ///< Pace the session to the steady clock (see the top).
+  const std::atomic<bool>* interrupt = nullptr;  ///< When it becomes true the session ends at the next cycle.
   /// The robot (robot/plant.hpp), started at the task's first way point and outliving the run;
   /// null: the Bullet Panda in this process (robot/bullet_plant.hpp). A plant of its own runs in
   /// real time only. A fault that ends the session (robot::ends_session) ends it at that step,

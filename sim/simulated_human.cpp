@@ -68,8 +68,8 @@ void HumanBody::validate() const {
   if (!(chest_radius_m < shoulder_height_m))
     throw std::invalid_argument("chest_radius_m = " + num(chest_radius_m) + " must be below shoulder_height_m = " + num(shoulder_height_m));
   if (!(chin_height_m < stature_m - head_radius_m))
-    throw std::invalid_argument("chin_height_m = " + num(chin_height_m) + " must be below stature_m - head_radius_m = " +
-                                num(stature_m - head_radius_m));
+    throw std::invalid_argument("chin_height_m = " + num(chin_height_m) +
+                                " must be below stature_m - head_radius_m = " + num(stature_m - head_radius_m));
 }
 
 void ArmMotion::validate() const {
@@ -104,13 +104,20 @@ void HumanParams::validate() const {
 
 const char* human_capsule_name(int index) {
   switch (index) {
-    case kChest: return "chest";
-    case kHead: return "head";
-    case kLeftUpperArm: return "left_upper_arm";
-    case kLeftForearm: return "left_forearm";
-    case kRightUpperArm: return "right_upper_arm";
-    case kRightForearm: return "right_forearm";
-    default: return "unknown";
+    case kChest:
+      return "chest";
+    case kHead:
+      return "head";
+    case kLeftUpperArm:
+      return "left_upper_arm";
+    case kLeftForearm:
+      return "left_forearm";
+    case kRightUpperArm:
+      return "right_upper_arm";
+    case kRightForearm:
+      return "right_forearm";
+    default:
+      return "unknown";
   }
 }
 
@@ -209,10 +216,10 @@ safety::HumanCapsules SimulatedHuman::capsules(const HumanBody& body, const Huma
   // rotation (positive) turns the flexed forearm toward the body's midline.
   auto arm = [&](const ArmAngles& q, double side, int upper, int fore) {
     const Eigen::Vector3d shoulder_H(0.0, side * 0.5 * body.shoulder_spacing_m, body.shoulder_height_m);
-    const Eigen::Matrix3d R_HUpper = (Eigen::AngleAxisd(-q.flexion_rad, Eigen::Vector3d::UnitY()) *
-                                      Eigen::AngleAxisd(side * q.abduction_rad, Eigen::Vector3d::UnitX()) *
-                                      Eigen::AngleAxisd(-side * q.rotation_rad, Eigen::Vector3d::UnitZ()))
-                                         .toRotationMatrix();
+    const Eigen::Matrix3d R_HUpper =
+        (Eigen::AngleAxisd(-q.flexion_rad, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(side * q.abduction_rad, Eigen::Vector3d::UnitX()) *
+         Eigen::AngleAxisd(-side * q.rotation_rad, Eigen::Vector3d::UnitZ()))
+            .toRotationMatrix();
     const Eigen::Vector3d elbow_H = shoulder_H + body.upper_arm_length_m * (R_HUpper * down);
     const Eigen::Vector3d tip_H =
         elbow_H + body.forearm_length_m * (R_HUpper * (Eigen::AngleAxisd(-q.elbow_rad, Eigen::Vector3d::UnitY()) * down));

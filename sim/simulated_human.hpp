@@ -53,16 +53,16 @@ namespace dynzone::sim {
 /// Body dimensions [m]: the 95th percentile of British men aged 19–65 (Pheasant, Bodyspace, as
 /// [pheasant] in docs/references.md; "#n" is the dimension's number there) unless noted.
 struct HumanBody {
-  double stature_m = 1.855;             ///< #1 stature.
-  double shoulder_height_m = 1.517;     ///< 0.818 x stature (Drillis–Contini segment proportions, Winter 2009 Fig. 4.1).
-  double chin_height_m = 1.614;         ///< 0.870 x stature (same source).
-  double shoulder_spacing_m = 0.430;    ///< #18 biacromial breadth: distance between the shoulder joints.
-  double chest_radius_m = 0.255;        ///< #17 bideltoid breadth / 2; covers #20 chest depth / 2 and #19 hip breadth / 2.
-  double head_radius_m = 0.100;         ///< (#27 head breadth 165 mm + 35 mm across the ears) / 2.
-  double upper_arm_length_m = 0.395;    ///< #22 shoulder–elbow length.
-  double upper_arm_radius_m = 0.060;    ///< >= (#17 - #18) / 2 = 0.040 (deltoid beyond the joint), + 20 mm girth and clothing.
-  double forearm_length_m = 0.510;      ///< #23 elbow–fingertip length (forearm and hand in one capsule).
-  double forearm_radius_m = 0.0475;     ///< #29 hand breadth / 2.
+  double stature_m = 1.855;           ///< #1 stature.
+  double shoulder_height_m = 1.517;   ///< 0.818 x stature (Drillis–Contini segment proportions, Winter 2009 Fig. 4.1).
+  double chin_height_m = 1.614;       ///< 0.870 x stature (same source).
+  double shoulder_spacing_m = 0.430;  ///< #18 biacromial breadth: distance between the shoulder joints.
+  double chest_radius_m = 0.255;      ///< #17 bideltoid breadth / 2; covers #20 chest depth / 2 and #19 hip breadth / 2.
+  double head_radius_m = 0.100;       ///< (#27 head breadth 165 mm + 35 mm across the ears) / 2.
+  double upper_arm_length_m = 0.395;  ///< #22 shoulder–elbow length.
+  double upper_arm_radius_m = 0.060;  ///< >= (#17 - #18) / 2 = 0.040 (deltoid beyond the joint), + 20 mm girth and clothing.
+  double forearm_length_m = 0.510;    ///< #23 elbow–fingertip length (forearm and hand in one capsule).
+  double forearm_radius_m = 0.0475;   ///< #29 hand breadth / 2.
 
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
@@ -70,28 +70,28 @@ struct HumanBody {
 
 /// The four joint angles of one arm [rad]; all zero: hanging straight down.
 struct ArmAngles {
-  double flexion_rad = 0.0;     ///< Shoulder flexion: > 0 raises the arm forward.
-  double abduction_rad = 0.0;   ///< Shoulder abduction: > 0 raises the arm sideways, away from the body.
-  double rotation_rad = 0.0;    ///< Humeral rotation about the upper arm's axis: > 0 turns the forearm inward.
-  double elbow_rad = 0.0;       ///< Elbow flexion: > 0 bends the forearm forward and up.
+  double flexion_rad = 0.0;    ///< Shoulder flexion: > 0 raises the arm forward.
+  double abduction_rad = 0.0;  ///< Shoulder abduction: > 0 raises the arm sideways, away from the body.
+  double rotation_rad = 0.0;   ///< Humeral rotation about the upper arm's axis: > 0 turns the forearm inward.
+  double elbow_rad = 0.0;      ///< Elbow flexion: > 0 bends the forearm forward and up.
 };
 
 struct ArmMotion {
-  ArmAngles posture{0.20, 0.15, 0.0, 0.50};   ///< Forearms forward, arms slightly out from the body.
-  ArmAngles swing_amplitude{};                 ///< Peak deviation from the posture while at rest (default none).
-  double swing_period_s = 1.2;                 ///< Period of the swing; > 0.
+  ArmAngles posture{0.20, 0.15, 0.0, 0.50};  ///< Forearms forward, arms slightly out from the body.
+  ArmAngles swing_amplitude{};               ///< Peak deviation from the posture while at rest (default none).
+  double swing_period_s = 1.2;               ///< Period of the swing; > 0.
 
   void validate() const;
 };
 
 struct HumanPath {
-  double length_m = 4.00;                 ///< Paper §4.3.
-  double width_m = 2.0 * 0.855;           ///< 2 r_ws, r_ws = 0.855 m the arm's horizontal reach (paper §4.3).
-  double lap_time_s = 10.0;               ///< Paper §4.3.
-  double v_peak_mps = 1.6;                ///< Cruise speed of every trapezoid: v_h (paper §4.3).
-  Eigen::Vector2d centre_Base_m{4.00 / 2.0 - 0.855, 0.0};   ///< Rectangle centre in the base frame (see the top).
-  double yaw_rad = 0.0;                   ///< Rotation of the rectangle's length axis from the base x axis.
-  double start_time_s = 0.0;              ///< Time into the lap at t = 0 (0: at the first corner).
+  double length_m = 4.00;                                  ///< Paper §4.3.
+  double width_m = 2.0 * 0.855;                            ///< 2 r_ws, r_ws = 0.855 m the arm's horizontal reach (paper §4.3).
+  double lap_time_s = 10.0;                                ///< Paper §4.3.
+  double v_peak_mps = 1.6;                                 ///< Cruise speed of every trapezoid: v_h (paper §4.3).
+  Eigen::Vector2d centre_Base_m{4.00 / 2.0 - 0.855, 0.0};  ///< Rectangle centre in the base frame (see the top).
+  double yaw_rad = 0.0;                                    ///< Rotation of the rectangle's length axis from the base x axis.
+  double start_time_s = 0.0;                               ///< Time into the lap at t = 0 (0: at the first corner).
 
   /// Throws std::invalid_argument naming the first field out of range, including a lap too short
   /// for the perimeter at v_peak or a side too short for its trapezoid.
@@ -107,9 +107,9 @@ struct HumanParams {
 
 /// Where the human is at one instant.
 struct HumanPose {
-  Eigen::Vector2d p_Base_m = Eigen::Vector2d::Zero();   ///< Chest axis on the floor, base frame.
-  double heading_rad = 0.0;     ///< Direction of the H frame's x axis from the base x axis (unwrapped).
-  double speed_mps = 0.0;       ///< Walking speed of the chest axis.
+  Eigen::Vector2d p_Base_m = Eigen::Vector2d::Zero();  ///< Chest axis on the floor, base frame.
+  double heading_rad = 0.0;                            ///< Direction of the H frame's x axis from the base x axis (unwrapped).
+  double speed_mps = 0.0;                              ///< Walking speed of the chest axis.
   ArmAngles left, right;
 };
 
@@ -127,7 +127,7 @@ class SimulatedHuman {
   /// The six capsules of `body` in `pose`, base frame.
   static safety::HumanCapsules capsules(const HumanBody& body, const HumanPose& pose);
 
-  double accel_time_s() const { return t_accel_s_; }          ///< t_a of every trapezoid.
+  double accel_time_s() const { return t_accel_s_; }  ///< t_a of every trapezoid.
   /// Fastest capsule axis end point over a lap [m/s] (central differences on a 1 ms grid), and
   /// where: the capsule and end (0 = a, 1 = b) and the time. Axis end points bound every axis
   /// point's speed (a rigid segment's velocity is affine along it).

@@ -45,11 +45,16 @@ void copy3(double (&dst)[3], const Eigen::Vector3d& v) {
 std::int8_t state_code(const CycleSnapshot& c) {
   if (c.fault) return hrc::robot_state_t::STATE_FAULT;
   switch (c.state) {
-    case safety::SupervisorState::kTracking: return hrc::robot_state_t::STATE_TRACKING;
-    case safety::SupervisorState::kStopping: return hrc::robot_state_t::STATE_STOPPING;
-    case safety::SupervisorState::kStopped: return hrc::robot_state_t::STATE_STOPPED;
-    case safety::SupervisorState::kRestarting: return hrc::robot_state_t::STATE_RESTARTING;
-    case safety::SupervisorState::kFinished: return hrc::robot_state_t::STATE_STOPPED;
+    case safety::SupervisorState::kTracking:
+      return hrc::robot_state_t::STATE_TRACKING;
+    case safety::SupervisorState::kStopping:
+      return hrc::robot_state_t::STATE_STOPPING;
+    case safety::SupervisorState::kStopped:
+      return hrc::robot_state_t::STATE_STOPPED;
+    case safety::SupervisorState::kRestarting:
+      return hrc::robot_state_t::STATE_RESTARTING;
+    case safety::SupervisorState::kFinished:
+      return hrc::robot_state_t::STATE_STOPPED;
   }
   return hrc::robot_state_t::STATE_UNKNOWN;
 }
@@ -58,9 +63,12 @@ std::int8_t solver_code(const CycleSnapshot& c) {
   if (c.solver_fallback) return hrc::zones_t::FALLBACK_WORST_CASE;
   switch (c.solver_status) {
     case safety::StopTimeStatus::kOptimal:
-    case safety::StopTimeStatus::kFirstFeasible: return hrc::zones_t::SOLVER_OK;
-    case safety::StopTimeStatus::kInfeasibleFallback: return hrc::zones_t::FALLBACK_WORST_CASE;
-    case safety::StopTimeStatus::kInvalidInput: return hrc::zones_t::SOLVER_FAILED;
+    case safety::StopTimeStatus::kFirstFeasible:
+      return hrc::zones_t::SOLVER_OK;
+    case safety::StopTimeStatus::kInfeasibleFallback:
+      return hrc::zones_t::FALLBACK_WORST_CASE;
+    case safety::StopTimeStatus::kInvalidInput:
+      return hrc::zones_t::SOLVER_FAILED;
   }
   return hrc::zones_t::SOLVER_FAILED;
 }
@@ -105,20 +113,26 @@ struct TelemetryPublisher::Impl {
 
   template <class Message>
   void send(const char* channel, const Message& m) {
-    if (bus.publish(channel, &m) == 0) published.fetch_add(1, std::memory_order_relaxed);
-    else errors.fetch_add(1, std::memory_order_relaxed);
+    if (bus.publish(channel, &m) == 0)
+      published.fetch_add(1, std::memory_order_relaxed);
+    else
+      errors.fetch_add(1, std::memory_order_relaxed);
   }
 
   void publish(const Slot& s) {
     switch (s.kind) {
-      case SlotKind::kCycle: publish_cycle(s.cycle); break;
+      case SlotKind::kCycle:
+        publish_cycle(s.cycle);
+        break;
       case SlotKind::kEvent:
         event_msg.utime = s.event.utime_us;
         event_msg.kind = static_cast<std::int8_t>(s.event.kind);
         event_msg.text.assign(s.event.text.data(), s.event.length);
         send(kEventsChannel, event_msg);
         break;
-      case SlotKind::kMetrics: publish_metrics(s.metrics); break;
+      case SlotKind::kMetrics:
+        publish_metrics(s.metrics);
+        break;
     }
   }
 

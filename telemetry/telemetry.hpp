@@ -35,8 +35,8 @@ inline constexpr const char* kMetricsChannel = "SESSION_METRICS";
 inline constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=0";
 
 struct TelemetryParams {
-  std::string lcm_url = kDefaultLcmUrl;   ///< "memq://" in tests.
-  int queue_capacity = 512;               ///< Snapshots the ring holds (>= 2); at 200 cycles/s, 2.5 s.
+  std::string lcm_url = kDefaultLcmUrl;  ///< "memq://" in tests.
+  int queue_capacity = 512;              ///< Snapshots the ring holds (>= 2); at 200 cycles/s, 2.5 s.
 
   /// Throws std::invalid_argument naming the field.
   void validate() const;
@@ -44,11 +44,11 @@ struct TelemetryParams {
 
 /// One supervisor cycle, as published on ROBOT_STATE, SAFETY_ZONES and HUMAN_CAPSULES.
 struct CycleSnapshot {
-  std::int64_t utime_us = 0;              ///< Session clock.
+  std::int64_t utime_us = 0;  ///< Session clock.
   robot::Vector7d q_rad = robot::Vector7d::Zero(), qd_radps = robot::Vector7d::Zero(), tau_Nm = robot::Vector7d::Zero();
   robot::JointState reference;
   safety::SupervisorState state = safety::SupervisorState::kTracking;
-  bool fault = false;                     ///< The cycle's status forces a stop (published as STATE_FAULT).
+  bool fault = false;  ///< The cycle's status forces a stop (published as STATE_FAULT).
   safety::Approach approach = safety::Approach::kOptimized;
   double t_stop_s = 0.0;
   safety::StopTimeStatus solver_status = safety::StopTimeStatus::kOptimal;
@@ -71,10 +71,10 @@ struct MetricsSnapshot {
 };
 
 struct TelemetryStats {
-  std::int64_t queued = 0;      ///< Snapshots accepted.
-  std::int64_t published = 0;   ///< LCM messages published.
-  std::int64_t dropped = 0;     ///< Snapshots dropped because the ring was full.
-  std::int64_t errors = 0;      ///< Publishes LCM refused.
+  std::int64_t queued = 0;     ///< Snapshots accepted.
+  std::int64_t published = 0;  ///< LCM messages published.
+  std::int64_t dropped = 0;    ///< Snapshots dropped because the ring was full.
+  std::int64_t errors = 0;     ///< Publishes LCM refused.
 };
 
 class TelemetryPublisher {

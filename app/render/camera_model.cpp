@@ -33,8 +33,8 @@ void CameraModel::validate() const {
   const Eigen::Matrix3d R = X_BaseCamera.linear();
   const double orthonormality = (R.transpose() * R - Eigen::Matrix3d::Identity()).norm();
   if (orthonormality > 1e-6 || R.determinant() < 0)
-    bad("X_BaseCamera rotation |R^T R - I|", orthonormality, "(det " + std::to_string(R.determinant()) +
-                                                                 ") must be a rotation (|R^T R - I| <= 1e-6, det +1)");
+    bad("X_BaseCamera rotation |R^T R - I|", orthonormality,
+        "(det " + std::to_string(R.determinant()) + ") must be a rotation (|R^T R - I| <= 1e-6, det +1)");
 }
 
 bool CameraModel::has_distortion() const { return k1 != 0 || k2 != 0 || p1 != 0 || p2 != 0 || k3 != 0; }
@@ -73,14 +73,13 @@ std::optional<Eigen::Vector2d> CameraModel::project_px(const Eigen::Vector3d& p_
   return Eigen::Vector2d(fx_px * xy_d.x() + cx_px, fy_px * xy_d.y() + cy_px);
 }
 
-Eigen::Isometry3d X_BaseCamera_looking_at(const Eigen::Vector3d& p_BaseEye_Base_m,
-                                          const Eigen::Vector3d& p_BaseTarget_Base_m, const Eigen::Vector3d& up_Base) {
+Eigen::Isometry3d X_BaseCamera_looking_at(const Eigen::Vector3d& p_BaseEye_Base_m, const Eigen::Vector3d& p_BaseTarget_Base_m,
+                                          const Eigen::Vector3d& up_Base) {
   const Eigen::Vector3d z_Base = p_BaseTarget_Base_m - p_BaseEye_Base_m;
   if (!(z_Base.norm() > 1e-9)) throw std::invalid_argument("X_BaseCamera_looking_at: eye and target coincide");
   const Eigen::Vector3d z = z_Base.normalized();
   const Eigen::Vector3d x_unnormalized = z.cross(up_Base);  // image right = forward x up
-  if (!(x_unnormalized.norm() > 1e-9))
-    throw std::invalid_argument("X_BaseCamera_looking_at: viewing direction is parallel to up_Base");
+  if (!(x_unnormalized.norm() > 1e-9)) throw std::invalid_argument("X_BaseCamera_looking_at: viewing direction is parallel to up_Base");
   const Eigen::Vector3d x = x_unnormalized.normalized();
   const Eigen::Vector3d y = z.cross(x);  // image down
   Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();

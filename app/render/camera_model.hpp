@@ -23,15 +23,15 @@
 namespace dynzone::app::render {
 
 struct CameraModel {
-  int width_px = 640;    ///< Image width; > 0.
-  int height_px = 480;   ///< Image height; > 0.
-  double fx_px = 0.0;    ///< Focal length along x, pixels; > 0.
-  double fy_px = 0.0;    ///< Focal length along y, pixels; > 0.
-  double cx_px = 0.0;    ///< Principal point x, pixels; within [0, width_px].
-  double cy_px = 0.0;    ///< Principal point y, pixels; within [0, height_px].
-  double k1 = 0.0;       ///< plumb_bob radial coefficients (dimensionless), OpenCV order k1 k2 p1 p2 k3.
+  int width_px = 640;   ///< Image width; > 0.
+  int height_px = 480;  ///< Image height; > 0.
+  double fx_px = 0.0;   ///< Focal length along x, pixels; > 0.
+  double fy_px = 0.0;   ///< Focal length along y, pixels; > 0.
+  double cx_px = 0.0;   ///< Principal point x, pixels; within [0, width_px].
+  double cy_px = 0.0;   ///< Principal point y, pixels; within [0, height_px].
+  double k1 = 0.0;      ///< plumb_bob radial coefficients (dimensionless), OpenCV order k1 k2 p1 p2 k3.
   double k2 = 0.0;
-  double p1 = 0.0;       ///< plumb_bob tangential coefficients (dimensionless).
+  double p1 = 0.0;  ///< plumb_bob tangential coefficients (dimensionless).
   double p2 = 0.0;
   double k3 = 0.0;
   Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();  ///< Camera frame C in the base frame [m].
@@ -62,8 +62,7 @@ struct CameraModel {
 /// The pose of a camera at p_BaseEye_Base_m looking at p_BaseTarget_Base_m, its image "up" (-y)
 /// as close to up_Base as possible. Throws std::invalid_argument if eye and target coincide or
 /// the viewing direction is parallel to up_Base.
-Eigen::Isometry3d X_BaseCamera_looking_at(const Eigen::Vector3d& p_BaseEye_Base_m,
-                                          const Eigen::Vector3d& p_BaseTarget_Base_m,
+Eigen::Isometry3d X_BaseCamera_looking_at(const Eigen::Vector3d& p_BaseEye_Base_m, const Eigen::Vector3d& p_BaseTarget_Base_m,
                                           const Eigen::Vector3d& up_Base = Eigen::Vector3d::UnitZ());
 
 }  // namespace dynzone::app::render

@@ -40,8 +40,8 @@ struct Image {
   const T& at(int u, int v, int c = 0) const { return row(v)[u * kChannels + c]; }
 };
 
-using ImageBgr8 = Image<std::uint8_t, 3>;     ///< Colour, B G R.
-using ImageDepthMm = Image<std::uint16_t, 1>; ///< Depth along the optical axis (camera z) in mm; 0 = no return.
-using ImageLabel = Image<std::uint8_t, 1>;    ///< Which body each pixel shows; see render_scene.hpp.
+using ImageBgr8 = Image<std::uint8_t, 3>;      ///< Colour, B G R.
+using ImageDepthMm = Image<std::uint16_t, 1>;  ///< Depth along the optical axis (camera z) in mm; 0 = no return.
+using ImageLabel = Image<std::uint8_t, 1>;     ///< Which body each pixel shows; see render_scene.hpp.
 
 }  // namespace dynzone::app::render

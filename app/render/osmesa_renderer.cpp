@@ -59,18 +59,24 @@ constexpr Rgba kGridColour{0.62f, 0.62f, 0.62f, 0.55f};
 Rgba zone_colour(SafetyState state, double opacity) {
   const auto a = static_cast<float>(opacity);
   switch (state) {
-    case SafetyState::kClear: return {0.15f, 0.85f, 0.35f, a};
-    case SafetyState::kStopping: return {1.0f, 0.70f, 0.05f, a};
-    case SafetyState::kStopped: return {0.95f, 0.12f, 0.10f, a};
+    case SafetyState::kClear:
+      return {0.15f, 0.85f, 0.35f, a};
+    case SafetyState::kStopping:
+      return {1.0f, 0.70f, 0.05f, a};
+    case SafetyState::kStopped:
+      return {0.95f, 0.12f, 0.10f, a};
   }
   return {1, 1, 1, a};
 }
 
 cv::Scalar state_text_bgr(SafetyState state) {
   switch (state) {
-    case SafetyState::kClear: return {90, 230, 60};
-    case SafetyState::kStopping: return {20, 180, 255};
-    case SafetyState::kStopped: return {40, 40, 255};
+    case SafetyState::kClear:
+      return {90, 230, 60};
+    case SafetyState::kStopping:
+      return {20, 180, 255};
+    case SafetyState::kStopped:
+      return {40, 40, 255};
   }
   return {255, 255, 255};
 }
@@ -202,8 +208,7 @@ void RenderStyle::validate() const {
   if (!(std::isfinite(floor_half_extent_m) && floor_half_extent_m >= 0 && floor_half_extent_m <= 100))
     bad("floor_half_extent_m", floor_half_extent_m, "must lie in [0, 100]");
   if (!(std::isfinite(grid_spacing_m) && grid_spacing_m > 0)) bad("grid_spacing_m", grid_spacing_m, "must be > 0");
-  if (floor_half_extent_m / grid_spacing_m > 1000)
-    bad("grid_spacing_m", grid_spacing_m, "gives more than 1000 grid lines per half floor");
+  if (floor_half_extent_m / grid_spacing_m > 1000) bad("grid_spacing_m", grid_spacing_m, "gives more than 1000 grid lines per half floor");
   if (!(zone_opacity > 0 && zone_opacity <= 1)) bad("zone_opacity", zone_opacity, "must lie in (0, 1]");
 }
 
@@ -219,9 +224,8 @@ struct CanvasMap {
   cv::Mat map_fixed, map_fraction;  // the same in OpenCV's fixed-point form, for cv::remap
 
   static bool same_intrinsics(const CameraModel& a, const CameraModel& b) {
-    return a.width_px == b.width_px && a.height_px == b.height_px && a.fx_px == b.fx_px && a.fy_px == b.fy_px &&
-           a.cx_px == b.cx_px && a.cy_px == b.cy_px && a.k1 == b.k1 && a.k2 == b.k2 && a.p1 == b.p1 &&
-           a.p2 == b.p2 && a.k3 == b.k3;
+    return a.width_px == b.width_px && a.height_px == b.height_px && a.fx_px == b.fx_px && a.fy_px == b.fy_px && a.cx_px == b.cx_px &&
+           a.cy_px == b.cy_px && a.k1 == b.k1 && a.k2 == b.k2 && a.p1 == b.p1 && a.p2 == b.p2 && a.k3 == b.k3;
   }
 
   void update(const CameraModel& camera, int supersampling) {
@@ -296,8 +300,8 @@ struct OsmesaRenderer::Impl {
   void make_current(int width, int height) {
     canvas_bgra.resize(static_cast<size_t>(width) * height * 4);
     if (!OSMesaMakeCurrent(context, canvas_bgra.data(), GL_UNSIGNED_BYTE, width, height))
-      throw std::runtime_error("OSMesa: cannot make the context current on a " + std::to_string(width) + "x" +
-                               std::to_string(height) + " buffer");
+      throw std::runtime_error("OSMesa: cannot make the context current on a " + std::to_string(width) + "x" + std::to_string(height) +
+                               " buffer");
     OSMesaPixelStore(OSMESA_Y_UP, 0);
   }
 
@@ -340,15 +344,13 @@ struct OsmesaRenderer::Impl {
   void draw_robot_capsules(const robot::RobotCapsules& capsules, bool with_labels) const {
     for (int i = 0; i < robot::kNumCapsules; ++i) {
       if (with_labels) glColor3ub(static_cast<GLubyte>(kLabelRobotFirst + i), 0, 0);
-      draw_capsule(capsules[i].a_Base_m, capsules[i].b_Base_m, capsules[i].radius_m,
-                   with_labels ? depth_mesh : colour_mesh);
+      draw_capsule(capsules[i].a_Base_m, capsules[i].b_Base_m, capsules[i].radius_m, with_labels ? depth_mesh : colour_mesh);
     }
   }
   void draw_human_capsules(const std::vector<safety::Capsule>& capsules, bool with_labels) const {
     for (size_t j = 0; j < capsules.size(); ++j) {
       if (with_labels) glColor3ub(static_cast<GLubyte>(kLabelHumanFirst + j), 0, 0);
-      draw_capsule(capsules[j].axis.a_m, capsules[j].axis.b_m, capsules[j].radius_m,
-                   with_labels ? depth_mesh : colour_mesh);
+      draw_capsule(capsules[j].axis.a_m, capsules[j].axis.b_m, capsules[j].radius_m, with_labels ? depth_mesh : colour_mesh);
     }
   }
 
@@ -381,11 +383,19 @@ struct OsmesaRenderer::Impl {
 OsmesaRenderer::OsmesaRenderer(const RenderStyle& style) : impl_(std::make_unique<Impl>()) {
   style.validate();
   impl_->style = style;
-  const int attributes[] = {OSMESA_FORMAT, OSMESA_BGRA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 0,
-                            OSMESA_ACCUM_BITS, 0, OSMESA_PROFILE, OSMESA_COMPAT_PROFILE, 0};
+  const int attributes[] = {OSMESA_FORMAT,
+                            OSMESA_BGRA,
+                            OSMESA_DEPTH_BITS,
+                            24,
+                            OSMESA_STENCIL_BITS,
+                            0,
+                            OSMESA_ACCUM_BITS,
+                            0,
+                            OSMESA_PROFILE,
+                            OSMESA_COMPAT_PROFILE,
+                            0};
   impl_->context = OSMesaCreateContextAttribs(attributes, nullptr);
-  if (impl_->context == nullptr)
-    throw std::runtime_error("OSMesa: cannot create an offscreen OpenGL context (is libosmesa6 installed?)");
+  if (impl_->context == nullptr) throw std::runtime_error("OSMesa: cannot create an offscreen OpenGL context (is libosmesa6 installed?)");
   impl_->make_current(16, 16);
   impl_->colour_mesh = compile_capsule_mesh(kColourMesh);
   impl_->depth_mesh = compile_capsule_mesh(kDepthMesh);
@@ -413,15 +423,14 @@ void clear_for_pass() {
 }
 }  // namespace
 
-void OsmesaRenderer::render_colour(const RenderScene& scene, const CameraModel& camera, ImageBgr8& out,
-                                   const ImageBgr8* background) {
+void OsmesaRenderer::render_colour(const RenderScene& scene, const CameraModel& camera, ImageBgr8& out, const ImageBgr8* background) {
   if (scene.human_capsules.size() > static_cast<size_t>(kMaxHumanCapsules))
-    throw std::invalid_argument("render scene: " + std::to_string(scene.human_capsules.size()) +
-                                " human capsules, at most " + std::to_string(kMaxHumanCapsules) + " can be drawn");
+    throw std::invalid_argument("render scene: " + std::to_string(scene.human_capsules.size()) + " human capsules, at most " +
+                                std::to_string(kMaxHumanCapsules) + " can be drawn");
   if (background != nullptr && (background->width_px != camera.width_px || background->height_px != camera.height_px))
     throw std::invalid_argument("render_colour: background image is " + std::to_string(background->width_px) + "x" +
-                                std::to_string(background->height_px) + ", the camera's image is " +
-                                std::to_string(camera.width_px) + "x" + std::to_string(camera.height_px));
+                                std::to_string(background->height_px) + ", the camera's image is " + std::to_string(camera.width_px) + "x" +
+                                std::to_string(camera.height_px));
   Impl& im = *impl_;
   const CanvasMap& map = im.begin_pass(camera, im.colour_map, 1);
 
@@ -476,8 +485,7 @@ void OsmesaRenderer::render_colour(const RenderScene& scene, const CameraModel& 
   const std::uint8_t* premultiplied_bgra = im.canvas_bgra.data();
   if (map.remap) {
     const cv::Mat canvas_mat(map.canvas.height_px, map.canvas.width_px, CV_8UC4, im.canvas_bgra.data());
-    cv::remap(canvas_mat, im.remapped_bgra, map.map_fixed, map.map_fraction, cv::INTER_LINEAR, cv::BORDER_CONSTANT,
-              cv::Scalar::all(0));
+    cv::remap(canvas_mat, im.remapped_bgra, map.map_fixed, map.map_fraction, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));
     premultiplied_bgra = im.remapped_bgra.data;
   }
   out.resize(W, H);
@@ -493,8 +501,7 @@ void OsmesaRenderer::render_colour(const RenderScene& scene, const CameraModel& 
         dst[0] = under[0], dst[1] = under[1], dst[2] = under[2];
       } else {
         const unsigned transparency = 255u - alpha;
-        for (int c = 0; c < 3; ++c)
-          dst[c] = static_cast<std::uint8_t>(std::min(255u, src[c] + (transparency * under[c] + 127u) / 255u));
+        for (int c = 0; c < 3; ++c) dst[c] = static_cast<std::uint8_t>(std::min(255u, src[c] + (transparency * under[c] + 127u) / 255u));
       }
     }
   }
@@ -504,11 +511,10 @@ void OsmesaRenderer::render_colour(const RenderScene& scene, const CameraModel& 
   }
 }
 
-void OsmesaRenderer::render_depth_label(const RenderScene& scene, const CameraModel& camera, ImageDepthMm& depth_mm,
-                                        ImageLabel& label) {
+void OsmesaRenderer::render_depth_label(const RenderScene& scene, const CameraModel& camera, ImageDepthMm& depth_mm, ImageLabel& label) {
   if (scene.human_capsules.size() > static_cast<size_t>(kMaxHumanCapsules))
-    throw std::invalid_argument("render scene: " + std::to_string(scene.human_capsules.size()) +
-                                " human capsules, at most " + std::to_string(kMaxHumanCapsules) + " can be labelled");
+    throw std::invalid_argument("render scene: " + std::to_string(scene.human_capsules.size()) + " human capsules, at most " +
+                                std::to_string(kMaxHumanCapsules) + " can be labelled");
   Impl& im = *impl_;
   const CanvasMap& map = im.begin_pass(camera, im.depth_map, kDepthSupersampling);
 
@@ -539,9 +545,7 @@ void OsmesaRenderer::render_depth_label(const RenderScene& scene, const CameraMo
   glEnable(GL_DITHER);
 
   auto canvas_label = [&](int col, int row) { return im.canvas_bgra[(static_cast<size_t>(row) * Wc + col) * 4 + 2]; };
-  auto canvas_window_depth = [&](int col, int row) {
-    return im.canvas_depth[static_cast<size_t>(Hc - 1 - row) * Wc + col] / 4294967295.0;
-  };
+  auto canvas_window_depth = [&](int col, int row) { return im.canvas_depth[static_cast<size_t>(Hc - 1 - row) * Wc + col] / 4294967295.0; };
   // Window depth d in [0, 1] to camera z: z = n f / (f - d (f - n)).
   auto z_from_window_m = [](double d) { return kNear_m * kFar_m / (kFar_m - d * (kFar_m - kNear_m)); };
   auto to_mm = [](double z_m) -> std::uint16_t {

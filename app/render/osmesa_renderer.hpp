@@ -48,9 +48,9 @@ struct RenderStyle {
   /// The floor (plane z = 0 of the base frame) spans |x|, |y| <= floor_half_extent_m: a grid in
   /// the colour image, a plane (kLabelFloor) in the depth and label images. 0 = no floor.
   double floor_half_extent_m = 1.5;
-  double grid_spacing_m = 0.25;         ///< Spacing of the grid lines [m]; > 0.
-  double zone_opacity = 0.35;           ///< Alpha of the safety zones, in (0, 1].
-  bool show_text = true;                ///< Draw the text overlay (top left).
+  double grid_spacing_m = 0.25;                            ///< Spacing of the grid lines [m]; > 0.
+  double zone_opacity = 0.35;                              ///< Alpha of the safety zones, in (0, 1].
+  bool show_text = true;                                   ///< Draw the text overlay (top left).
   std::array<std::uint8_t, 3> background_bgr{40, 34, 30};  ///< Behind the scene when no background image is given.
 
   /// Throws std::invalid_argument("render style: grid_spacing_m = 0 must be > 0") and the like.
@@ -70,16 +70,14 @@ class OsmesaRenderer {
   /// scene is composed over `background` when given (a camera frame of exactly the camera's image
   /// size; its pixels stay untouched, bit for bit, wherever nothing is drawn), otherwise over
   /// style.background_bgr. The text overlay, if on, is drawn last, in image coordinates.
-  void render_colour(const RenderScene& scene, const CameraModel& camera, ImageBgr8& out,
-                     const ImageBgr8* background = nullptr);
+  void render_colour(const RenderScene& scene, const CameraModel& camera, ImageBgr8& out, const ImageBgr8* background = nullptr);
 
   /// Renders the bodies (robot capsules, human capsules and the floor plane; not the zones, the
   /// grid or the text) as seen by `camera`: depth_mm holds each pixel's depth along the optical
   /// axis (camera z) in millimetres, rounded, 0 where nothing is seen or beyond 65.535 m; label
   /// holds kLabelNone, kLabelFloor, kLabelRobotFirst + i or kLabelHumanFirst + j. Both are resized
   /// to the camera's image size.
-  void render_depth_label(const RenderScene& scene, const CameraModel& camera, ImageDepthMm& depth_mm,
-                          ImageLabel& label);
+  void render_depth_label(const RenderScene& scene, const CameraModel& camera, ImageDepthMm& depth_mm, ImageLabel& label);
 
   /// The OpenGL renderer string, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)", for reports.
   [[nodiscard]] std::string gl_renderer() const;

@@ -62,7 +62,8 @@ void OverlaySinkParams::validate() const {
     if (video.width_px != camera.width_px)
       bad("video.width_px", std::to_string(video.width_px), ("must equal camera.width_px = " + std::to_string(camera.width_px)).c_str());
     if (video.height_px != camera.height_px)
-      bad("video.height_px", std::to_string(video.height_px), ("must equal camera.height_px = " + std::to_string(camera.height_px)).c_str());
+      bad("video.height_px", std::to_string(video.height_px),
+          ("must equal camera.height_px = " + std::to_string(camera.height_px)).c_str());
   }
   if (!lcm_url.empty()) {
     if (image_channel.empty()) bad("image_channel", "''", "must not be empty");
@@ -231,8 +232,8 @@ bool OverlaySink::offer(const RenderScene& scene) noexcept {
       current = mailbox_.load(std::memory_order_acquire);
     }
   }
-  while (!mailbox_.compare_exchange_weak(current, back_ | kFresh | (current & kStop), std::memory_order_acq_rel,
-                                         std::memory_order_acquire)) {
+  while (
+      !mailbox_.compare_exchange_weak(current, back_ | kFresh | (current & kStop), std::memory_order_acq_rel, std::memory_order_acquire)) {
   }
   back_ = current & kIndexMask;
   if ((current & kFresh) != 0) dropped_.fetch_add(1, std::memory_order_relaxed);
@@ -244,8 +245,7 @@ bool OverlaySink::take_scene() {
   std::uint32_t current = mailbox_.load(std::memory_order_acquire);
   for (;;) {
     if ((current & kFresh) != 0) {
-      if (mailbox_.compare_exchange_weak(current, front_ | (current & kStop), std::memory_order_acq_rel,
-                                         std::memory_order_acquire)) {
+      if (mailbox_.compare_exchange_weak(current, front_ | (current & kStop), std::memory_order_acq_rel, std::memory_order_acquire)) {
         front_ = current & kIndexMask;
         mailbox_.notify_all();  // a blocking offer() waits for the slot to be taken
         return true;

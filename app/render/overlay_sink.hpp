@@ -61,15 +61,15 @@
 namespace dynzone::app::render {
 
 struct OverlaySinkParams {
-  CameraModel camera;                         ///< What the frames are rendered through; its size is the frames' size.
-  RenderStyle style;                          ///< How the scene is drawn.
-  std::string video_path;                     ///< MP4 file to write; empty: no video.
-  VideoParams video;                          ///< Video size (must equal the camera's), fps and codec; used when video_path is set.
-  std::string lcm_url;                        ///< LCM URL to publish the stream on (e.g. "udpm://239.255.76.67:7667?ttl=0"); empty: no stream.
-  std::string image_channel = "OVERLAY_IMAGE";///< LCM channel of the bot_core.image_t messages; not empty.
-  double stream_rate_hz = 10.0;               ///< Highest image rate of the stream in session time [Hz]; in (0, 1000].
-  int jpeg_quality = 85;                      ///< JPEG quality of the stream images, in [1, 100].
-  bool drop_frames = true;                    ///< true: offer() never waits (live); false: it waits for the worker (sim, replay).
+  CameraModel camera;      ///< What the frames are rendered through; its size is the frames' size.
+  RenderStyle style;       ///< How the scene is drawn.
+  std::string video_path;  ///< MP4 file to write; empty: no video.
+  VideoParams video;       ///< Video size (must equal the camera's), fps and codec; used when video_path is set.
+  std::string lcm_url;     ///< LCM URL to publish the stream on (e.g. "udpm://239.255.76.67:7667?ttl=0"); empty: no stream.
+  std::string image_channel = "OVERLAY_IMAGE";  ///< LCM channel of the bot_core.image_t messages; not empty.
+  double stream_rate_hz = 10.0;                 ///< Highest image rate of the stream in session time [Hz]; in (0, 1000].
+  int jpeg_quality = 85;                        ///< JPEG quality of the stream images, in [1, 100].
+  bool drop_frames = true;                      ///< true: offer() never waits (live); false: it waits for the worker (sim, replay).
 
   /// Throws std::invalid_argument naming the field and its value ("overlay sink: stream_rate_hz =
   /// 0 must lie in (0, 1000]"; camera and video fields through CameraModel::validate and

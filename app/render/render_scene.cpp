@@ -4,9 +4,12 @@ namespace dynzone::app::render {
 
 const char* to_string(SafetyState state) {
   switch (state) {
-    case SafetyState::kClear: return "CLEAR";
-    case SafetyState::kStopping: return "STOPPING";
-    case SafetyState::kStopped: return "STOPPED";
+    case SafetyState::kClear:
+      return "CLEAR";
+    case SafetyState::kStopping:
+      return "STOPPING";
+    case SafetyState::kStopped:
+      return "STOPPED";
   }
   return "UNKNOWN";
 }

@@ -26,21 +26,21 @@ enum class SafetyState {
 const char* to_string(SafetyState state);
 
 struct RenderScene {
-  double time_s = 0.0;                 ///< Session time of the snapshot [s].
-  std::string approach;                ///< Name of the zone-sizing approach, e.g. "1 (exact)".
-  double t_stop_s = 0.0;               ///< Stop time t_s of this cycle [s]; NaN prints as "n/a".
-  double min_distance_m = 0.0;         ///< Minimum robot–human capsule distance [m]; NaN prints as "n/a".
+  double time_s = 0.0;          ///< Session time of the snapshot [s].
+  std::string approach;         ///< Name of the zone-sizing approach, e.g. "1 (exact)".
+  double t_stop_s = 0.0;        ///< Stop time t_s of this cycle [s]; NaN prints as "n/a".
+  double min_distance_m = 0.0;  ///< Minimum robot–human capsule distance [m]; NaN prints as "n/a".
   SafetyState state = SafetyState::kClear;
-  robot::RobotCapsules robot_capsules{};       ///< The robot's capsules (radius r_v), opaque.
-  robot::RobotCapsules zone_capsules{};        ///< Safety zones: the robot capsules with radius r_SZ, translucent.
-  std::vector<safety::Capsule> human_capsules; ///< The human's capsules, opaque; at most kMaxHumanCapsules.
+  robot::RobotCapsules robot_capsules{};        ///< The robot's capsules (radius r_v), opaque.
+  robot::RobotCapsules zone_capsules{};         ///< Safety zones: the robot capsules with radius r_SZ, translucent.
+  std::vector<safety::Capsule> human_capsules;  ///< The human's capsules, opaque; at most kMaxHumanCapsules.
 };
 
 /// Label image values (ImageLabel): which body a pixel shows.
-inline constexpr std::uint8_t kLabelNone = 0;         ///< Nothing: background.
-inline constexpr std::uint8_t kLabelFloor = 1;        ///< The floor plane z = 0 (when drawn).
-inline constexpr std::uint8_t kLabelRobotFirst = 10;  ///< Robot capsule i has label kLabelRobotFirst + i.
-inline constexpr std::uint8_t kLabelHumanFirst = 100; ///< Human capsule j has label kLabelHumanFirst + j.
+inline constexpr std::uint8_t kLabelNone = 0;          ///< Nothing: background.
+inline constexpr std::uint8_t kLabelFloor = 1;         ///< The floor plane z = 0 (when drawn).
+inline constexpr std::uint8_t kLabelRobotFirst = 10;   ///< Robot capsule i has label kLabelRobotFirst + i.
+inline constexpr std::uint8_t kLabelHumanFirst = 100;  ///< Human capsule j has label kLabelHumanFirst + j.
 inline constexpr int kMaxHumanCapsules = 255 - kLabelHumanFirst;
 static_assert(kLabelRobotFirst + robot::kNumCapsules <= kLabelHumanFirst);
 

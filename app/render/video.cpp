@@ -31,12 +31,10 @@ struct Mp4Writer::Impl {
   cv::VideoWriter writer;
 };
 
-Mp4Writer::Mp4Writer(const std::string& path, const VideoParams& params)
-    : impl_(std::make_unique<Impl>()), path_(path), params_(params) {
+Mp4Writer::Mp4Writer(const std::string& path, const VideoParams& params) : impl_(std::make_unique<Impl>()), path_(path), params_(params) {
   params.validate();
   std::string extension = path.size() >= 4 ? path.substr(path.size() - 4) : "";
-  std::transform(extension.begin(), extension.end(), extension.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(extension.begin(), extension.end(), extension.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   if (extension != ".mp4") throw std::runtime_error("cannot write video '" + path + "': the file name must end in .mp4");
   ensure_writable_file(path, "video");
   const int code = cv::VideoWriter::fourcc(params.fourcc[0], params.fourcc[1], params.fourcc[2], params.fourcc[3]);
@@ -59,8 +57,8 @@ void Mp4Writer::write(const ImageBgr8& frame) {
   if (!impl_->writer.isOpened()) throw std::logic_error("video '" + path_ + "': write() after close()");
   if (frame.width_px != params_.width_px || frame.height_px != params_.height_px)
     throw std::invalid_argument("video '" + path_ + "': frame is " + std::to_string(frame.width_px) + "x" +
-                                std::to_string(frame.height_px) + ", the video is " + std::to_string(params_.width_px) +
-                                "x" + std::to_string(params_.height_px));
+                                std::to_string(frame.height_px) + ", the video is " + std::to_string(params_.width_px) + "x" +
+                                std::to_string(params_.height_px));
   const cv::Mat mat(frame.height_px, frame.width_px, CV_8UC3, const_cast<std::uint8_t*>(frame.data.data()));
   impl_->writer.write(mat);
   ++frames_;

@@ -21,10 +21,10 @@
 namespace dynzone::app::render {
 
 struct VideoParams {
-  int width_px = 640;          ///< Frame width; > 0 and even (H.264's 4:2:0 chroma).
-  int height_px = 480;         ///< Frame height; > 0 and even.
-  double fps = 30.0;           ///< Frames per second of the file; in (0, 1000].
-  std::string fourcc = "avc1"; ///< Four-character codec code, e.g. "avc1" or "mp4v".
+  int width_px = 640;           ///< Frame width; > 0 and even (H.264's 4:2:0 chroma).
+  int height_px = 480;          ///< Frame height; > 0 and even.
+  double fps = 30.0;            ///< Frames per second of the file; in (0, 1000].
+  std::string fourcc = "avc1";  ///< Four-character codec code, e.g. "avc1" or "mp4v".
 
   /// Throws std::invalid_argument("video: fps = 0 must lie in (0, 1000]") and the like.
   void validate() const;

@@ -61,8 +61,7 @@ BENCHMARK(BM_Detect)
 // The real 799x533 photo with 12 tags (upstream's test image), resized to the benchmark sizes:
 // natural image content. Args: width (640, 799 = as taken, 1280), decimate, threads.
 GrayImage nasa_photo(int width) {
-  const GrayImage photo =
-      load_gray_image(std::string(DYNZONE_THIRD_PARTY_DIR) + "/apriltag/nasa-swarmathon/33369213973_9d9bb4cc96_c.jpg");
+  const GrayImage photo = load_gray_image(std::string(DYNZONE_THIRD_PARTY_DIR) + "/apriltag/nasa-swarmathon/33369213973_9d9bb4cc96_c.jpg");
   if (width == photo.width_px) return photo;
   const cv::Size size = width == 640 ? cv::Size(640, 480) : cv::Size(1280, 720);
   cv::Mat resized;

@@ -27,16 +27,13 @@ namespace {
 using Eigen::Vector3d;
 using Clock = std::chrono::steady_clock;
 
-constexpr int kPairs = 4096;       // enough to defeat branch-predictor memorisation, fits in L2
+constexpr int kPairs = 4096;         // enough to defeat branch-predictor memorisation, fits in L2
 constexpr int kCallsPerSample = 16;  // amortises the clock reads over several calls
 constexpr int kScenes = 256;
 
-double uniform(std::mt19937_64& rng, double lo, double hi) {
-  return lo + (hi - lo) * static_cast<double>(rng() >> 11) * 0x1.0p-53;
-}
+double uniform(std::mt19937_64& rng, double lo, double hi) { return lo + (hi - lo) * static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 Vector3d uniform_in_cube(std::mt19937_64& rng, double half_width_m) {
-  return {uniform(rng, -half_width_m, half_width_m), uniform(rng, -half_width_m, half_width_m),
-          uniform(rng, -half_width_m, half_width_m)};
+  return {uniform(rng, -half_width_m, half_width_m), uniform(rng, -half_width_m, half_width_m), uniform(rng, -half_width_m, half_width_m)};
 }
 Vector3d unit_vector(std::mt19937_64& rng) {
   for (;;) {
@@ -77,8 +74,7 @@ double fcl_kernel_distance_m(const FclCapsule& first, const FclCapsule& second) 
   double distance_m = 0.0;
   Vector3d p_m;
   Vector3d q_m;
-  fcl::detail::capsuleCapsuleDistance(first.shape, first.X_BaseCapsule, second.shape, second.X_BaseCapsule,
-                                      &distance_m, &p_m, &q_m);
+  fcl::detail::capsuleCapsuleDistance(first.shape, first.X_BaseCapsule, second.shape, second.X_BaseCapsule, &distance_m, &p_m, &q_m);
   return distance_m;
 }
 
@@ -143,8 +139,7 @@ void BM_CapsuleDistance_FclDistance(benchmark::State& state) {
   run_sampled(state, kCallsPerSample, [&](int i) {
     const int k = 2 * (i % kPairs);
     fcl::DistanceResultd result;
-    fcl::distance(&capsules[k].shape, capsules[k].X_BaseCapsule, &capsules[k + 1].shape,
-                  capsules[k + 1].X_BaseCapsule, request, result);
+    fcl::distance(&capsules[k].shape, capsules[k].X_BaseCapsule, &capsules[k + 1].shape, capsules[k + 1].X_BaseCapsule, request, result);
     benchmark::DoNotOptimize(result.min_distance);
   });
 }
@@ -212,9 +207,8 @@ void BM_RobotHumanCheck_Ours(benchmark::State& state) {
   const std::vector<Scene> scenes = random_scenes(kScenes, 2);
   run_sampled(state, 1, [&](int i) {
     const Scene& scene = scenes[static_cast<std::size_t>(i % kScenes)];
-    benchmark::DoNotOptimize(check_all_pairs([&](std::size_t r, std::size_t h) {
-      return capsule_distance_m(scene.robot[r], scene.human[h]);
-    }));
+    benchmark::DoNotOptimize(
+        check_all_pairs([&](std::size_t r, std::size_t h) { return capsule_distance_m(scene.robot[r], scene.human[h]); }));
   });
 }
 
@@ -228,9 +222,8 @@ void BM_RobotHumanCheck_FclKernel(benchmark::State& state) {
   }
   run_sampled(state, 1, [&](int i) {
     const std::vector<FclCapsule>& scene = fcl_scenes[static_cast<std::size_t>(i % kScenes)];
-    benchmark::DoNotOptimize(check_all_pairs([&](std::size_t r, std::size_t h) {
-      return fcl_kernel_distance_m(scene[r], scene[kRobotCapsules + h]);
-    }));
+    benchmark::DoNotOptimize(
+        check_all_pairs([&](std::size_t r, std::size_t h) { return fcl_kernel_distance_m(scene[r], scene[kRobotCapsules + h]); }));
   });
 }
 

@@ -56,7 +56,7 @@ void run_cycles(benchmark::State& state, safety::SupervisorParams params, safety
       evaluations += out.solver_iterations;
     });
     ++cycles;
-    if (++cycle == 4000) {   // 20 s of task: start over
+    if (++cycle == 4000) {  // 20 s of task: start over
       state.PauseTiming();
       sup = std::make_unique<safety::Supervisor>(panda(), table1(), params);
       cycle = 0;

@@ -8,8 +8,8 @@
 namespace dynzone::bench {
 
 inline const robot::Model& panda() {
-  static const robot::Model m = robot::load_model(std::string(DYNZONE_DATA_DIR) + "/robots/panda.urdf",
-                                                  std::string(DYNZONE_DATA_DIR) + "/robots/panda_params.yaml");
+  static const robot::Model m =
+      robot::load_model(std::string(DYNZONE_DATA_DIR) + "/robots/panda.urdf", std::string(DYNZONE_DATA_DIR) + "/robots/panda_params.yaml");
   return m;
 }
 

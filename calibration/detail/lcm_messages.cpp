@@ -35,10 +35,14 @@ std::string checked(std::span<const std::uint8_t> bytes, Message& message, const
 std::string format_name(std::int32_t format) {
   using I = bot_core::image_t;
   switch (format) {
-    case I::PIXEL_FORMAT_RGBA: return "RGBA";
-    case I::PIXEL_FORMAT_LE_GRAY16: return "LE_GRAY16";
-    case I::PIXEL_FORMAT_INVALID: return "INVALID";
-    default: return std::to_string(format);
+    case I::PIXEL_FORMAT_RGBA:
+      return "RGBA";
+    case I::PIXEL_FORMAT_LE_GRAY16:
+      return "LE_GRAY16";
+    case I::PIXEL_FORMAT_INVALID:
+      return "INVALID";
+    default:
+      return std::to_string(format);
   }
 }
 
@@ -89,13 +93,13 @@ std::string decode_image(std::span<const std::uint8_t> bytes, GrayImage& image, 
   if (channels == 0) return "pixel format " + format_name(m.pixelformat) + " is not supported (GRAY, RGB, BGR or MJPEG)";
   const std::int64_t row_bytes = static_cast<std::int64_t>(m.width) * channels;
   if (m.row_stride < row_bytes) {
-    return "row_stride " + std::to_string(m.row_stride) + " is shorter than a row of " + size + " (" +
-           std::to_string(row_bytes) + " bytes)";
+    return "row_stride " + std::to_string(m.row_stride) + " is shorter than a row of " + size + " (" + std::to_string(row_bytes) +
+           " bytes)";
   }
   const std::int64_t needed = static_cast<std::int64_t>(m.row_stride) * (m.height - 1) + row_bytes;
   if (static_cast<std::int64_t>(m.data.size()) < needed) {
-    return "data has " + std::to_string(m.data.size()) + " bytes, " + size + " with row_stride " +
-           std::to_string(m.row_stride) + " needs " + std::to_string(needed);
+    return "data has " + std::to_string(m.data.size()) + " bytes, " + size + " with row_stride " + std::to_string(m.row_stride) +
+           " needs " + std::to_string(needed);
   }
   const cv::Mat raw(m.height, m.width, channels == 1 ? CV_8UC1 : CV_8UC3, m.data.data(), static_cast<std::size_t>(m.row_stride));
   cv::Mat grey;

@@ -18,8 +18,8 @@ struct LeastSquaresProblem {
 };
 
 struct LeastSquaresSummary {
-  double rms = 0.0;             ///< sqrt(mean squared residual) at the solution.
-  Eigen::MatrixXd covariance;   ///< σ² (JᵀJ)⁻¹ with σ² = Σr² / (m − n): covariance of the parameters.
+  double rms = 0.0;            ///< sqrt(mean squared residual) at the solution.
+  Eigen::MatrixXd covariance;  ///< σ² (JᵀJ)⁻¹ with σ² = Σr² / (m − n): covariance of the parameters.
 };
 
 /// Minimises Σ r² by Levenberg–Marquardt, at most `max_iterations` steps; stops when a step changes

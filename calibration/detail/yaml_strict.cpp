@@ -105,16 +105,16 @@ std::vector<double> StrictMap::numbers(const std::string& key, int count) {
   const YAML::Node value = required(key);
   if (!value.IsSequence()) throw std::runtime_error(name(key) + " must be a list of numbers" + where(value));
   if (count >= 0 && static_cast<int>(value.size()) != count) {
-    throw std::runtime_error(name(key) + " has " + std::to_string(value.size()) + " values, expected " +
-                             std::to_string(count) + where(value));
+    throw std::runtime_error(name(key) + " has " + std::to_string(value.size()) + " values, expected " + std::to_string(count) +
+                             where(value));
   }
   std::vector<double> out;
   for (std::size_t i = 0; i < value.size(); ++i) {
     try {
       out.push_back(value[i].as<double>());
     } catch (const YAML::Exception&) {
-      throw std::runtime_error(name(key) + "[" + std::to_string(i) + "] = '" + YAML::Dump(value[i]) +
-                               "' is not a number" + where(value[i]));
+      throw std::runtime_error(name(key) + "[" + std::to_string(i) + "] = '" + YAML::Dump(value[i]) + "' is not a number" +
+                               where(value[i]));
     }
     if (!std::isfinite(out.back())) {
       throw std::runtime_error(name(key) + "[" + std::to_string(i) + "] is not finite" + where(value[i]));

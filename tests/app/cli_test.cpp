@@ -64,7 +64,7 @@ TEST(Cli, MissingModelFileIsAnError) {
 TEST(Cli, UsageErrors) {
   EXPECT_EQ(run_cli({}).code, 2);
   EXPECT_EQ(run_cli({"no-such-command"}).code, 2);
-  EXPECT_EQ(run_cli({"robot", "tau", "--q", kReady}).code, 2);   // --qd and --qdd are required
+  EXPECT_EQ(run_cli({"robot", "tau", "--q", kReady}).code, 2);  // --qd and --qdd are required
   EXPECT_EQ(run_cli({"--help"}).code, 0);
 }
 

@@ -49,11 +49,11 @@ int count_lines(const std::string& text) { return static_cast<int>(std::count(te
 TEST(Replay, WritesItsOutputsAndTelemetryAgreesWithThem) {
   TempDir dir("dynzone_replay");
   const std::string telemetry = dir / "telemetry.lcmlog";
-  const test::CliResult r =
-      run_cli({"replay", kSession, "--seed", "1", "--out", dir / "out", "--no-plots", "--video", "--telemetry", "file://" + telemetry + "?mode=w"});
+  const test::CliResult r = run_cli(
+      {"replay", kSession, "--seed", "1", "--out", dir / "out", "--no-plots", "--video", "--telemetry", "file://" + telemetry + "?mode=w"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("The robot finished the task in"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("stopped 1 time for the person"), std::string::npos) << r.out;   // tests/golden holds the same run
+  EXPECT_NE(r.out.find("stopped 1 time for the person"), std::string::npos) << r.out;  // tests/golden holds the same run
   const nlohmann::json events = nlohmann::json::parse(read_text(dir / "out/events.json"));
   const nlohmann::json metrics = nlohmann::json::parse(read_text(dir / "out/metrics.json"));
   EXPECT_EQ(metrics["r_stops"].get<int>(), 1);
@@ -75,7 +75,7 @@ TEST(Replay, WritesItsOutputsAndTelemetryAgreesWithThem) {
 
 TEST(Replay, ASessionCarriesOnWithoutVideoAndRecordsWhy) {
   TempDir dir("dynzone_replay_novideo");
-  std::filesystem::create_directories(dir / "out/session.mp4");   // a folder where the video should go
+  std::filesystem::create_directories(dir / "out/session.mp4");  // a folder where the video should go
   const test::CliResult r = run_cli({"replay", kSession, "--out", dir / "out", "--no-plots", "--video"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("dynzone: event: video disabled:"), std::string::npos) << r.err;
@@ -125,8 +125,8 @@ TEST(Replay, ACalibrationPlacesCameraSkeletonsAndEnlargesTheZones) {
   test::write_text(dir / "camera.lcmlog", std::string(camera_log.begin(), camera_log.end()));
 
   const test::CliResult base = run_cli({"replay", kSession, "--seed", "1", "--out", dir / "base", "--no-plots"});
-  const test::CliResult cam = run_cli({"replay", dir / "camera.lcmlog", "--seed", "1", "--calibration", dir / "camera.yaml", "--out",
-                                       dir / "cam", "--no-plots"});
+  const test::CliResult cam =
+      run_cli({"replay", dir / "camera.lcmlog", "--seed", "1", "--calibration", dir / "camera.yaml", "--out", dir / "cam", "--no-plots"});
   ASSERT_EQ(base.code, 0) << base.err;
   ASSERT_EQ(cam.code, 0) << cam.err;
   char xi[64];
@@ -195,7 +195,7 @@ TEST(Replay, BadInputIsAClearError) {
 TEST(Replay, SkipsAndCountsACorruptRegion) {
   TempDir dir("dynzone_replay_corrupt");
   std::string log = read_text(kSession);
-  log[log.size() / 2 - 7] ^= 0x5a;   // somewhere inside an event: a bad message or a bad header
+  log[log.size() / 2 - 7] ^= 0x5a;  // somewhere inside an event: a bad message or a bad header
   for (size_t i = 0; i < 40; ++i) log[log.size() / 3 + i] = '\0';
   test::write_text(dir / "corrupt.lcmlog", log);
   const test::CliResult r = run_cli({"replay", dir / "corrupt.lcmlog", "--out", dir / "out", "--no-plots"});
@@ -215,12 +215,13 @@ TEST(Record, RecordsWhatLcmLogplayerPlaysAndLcmToolsReadWhatItWrites) {
   TempDir dir("dynzone_record");
   const std::string ours = dir / "ours.lcmlog", theirs = dir / "theirs.lcmlog";
   // 1. lcm-logplayer -> dynzone record.
-  const pid_t recorder = test::spawn_process({test::dynzone_binary(), "record", "--out", ours, "--lcm-url", url}, dir / "rec.out", dir / "rec.err");
+  const pid_t recorder =
+      test::spawn_process({test::dynzone_binary(), "record", "--out", ours, "--lcm-url", url}, dir / "rec.out", dir / "rec.err");
   ASSERT_GT(recorder, 0);
   ASSERT_TRUE(test::wait_for_text(dir / "rec.out", "recording")) << read_text(dir / "rec.err");
   const pid_t player = test::spawn_process({"lcm-logplayer", "--speed=4", "--lcm-url=" + url, kSession}, dir / "p.out", dir / "p.err");
   ASSERT_EQ(test::wait_process(player), 0) << read_text(dir / "p.err");
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));   // > one flush interval (100 ms)
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // > one flush interval (100 ms)
   // A crash loses at most the last flush interval: kill -9 and every event is already on disk.
   ::kill(recorder, SIGKILL);
   EXPECT_EQ(test::wait_process(recorder), 128 + SIGKILL);
@@ -254,12 +255,12 @@ TEST(Live, StopsWithoutSkeletonsAndGoesWhenTheyArrive) {
   const std::string url = multicast_url(7682);
   if (url.empty()) GTEST_SKIP() << "no UDP multicast on loopback on this host (docs/sessions.md: ip route add 224.0.0.0/4 dev lo)";
   TempDir dir("dynzone_live");
-  const pid_t live = test::spawn_process({test::dynzone_binary(), "live", "--lcm-url", url, "--telemetry", "off", "--duration", "5", "--seed",
-                                          "1", "--out", dir / "out", "--no-plots"},
+  const pid_t live = test::spawn_process({test::dynzone_binary(), "live", "--lcm-url", url, "--telemetry", "off", "--duration", "5",
+                                          "--seed", "1", "--out", dir / "out", "--no-plots"},
                                          dir / "live.out", dir / "live.err");
   ASSERT_GT(live, 0);
   ASSERT_TRUE(test::wait_for_text(dir / "live.out", "Ctrl-C ends")) << read_text(dir / "live.err");
-  std::this_thread::sleep_for(std::chrono::milliseconds(1000));   // a second without skeletons
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // a second without skeletons
   const pid_t player = test::spawn_process({"lcm-logplayer", "--lcm-url=" + url, kSession}, dir / "p.out", dir / "p.err");
   ASSERT_EQ(test::wait_process(live), 0) << read_text(dir / "live.err");
   ::kill(player, SIGINT);
@@ -303,18 +304,33 @@ TEST(Live, BadMessagesAreCountedAndKeepTheRobotStopped) {
     l.utime_us = l.capture_utime_us = t0 + i * 33'333;
     std::vector<std::uint8_t> bytes;
     switch (i % 5) {
-      case 0: l.bodies[0].p_m[4].x() = NAN; bytes = perception::encode_skeleton_list(l); break;
-      case 1: l.bodies[0].p_m[4].x() = 25.0; bytes = perception::encode_skeleton_list(l); break;
-      case 2: bytes = perception::encode_skeleton_list(l); bytes[0] ^= 0xff; break;
-      case 3: bytes = perception::encode_skeleton_list(l); bytes.resize(bytes.size() / 2); break;
-      case 4: l.frame_id = "camera"; bytes = perception::encode_skeleton_list(l); break;
+      case 0:
+        l.bodies[0].p_m[4].x() = NAN;
+        bytes = perception::encode_skeleton_list(l);
+        break;
+      case 1:
+        l.bodies[0].p_m[4].x() = 25.0;
+        bytes = perception::encode_skeleton_list(l);
+        break;
+      case 2:
+        bytes = perception::encode_skeleton_list(l);
+        bytes[0] ^= 0xff;
+        break;
+      case 3:
+        bytes = perception::encode_skeleton_list(l);
+        bytes.resize(bytes.size() / 2);
+        break;
+      case 4:
+        l.frame_id = "camera";
+        bytes = perception::encode_skeleton_list(l);
+        break;
     }
     perception::append_log_event(log, i, l.utime_us, "HUMAN_SKELETONS", bytes);
   }
   test::write_text(dir / "bad.lcmlog", std::string(log.begin(), log.end()));
-  const pid_t live = test::spawn_process({test::dynzone_binary(), "live", "--lcm-url", url, "--telemetry", "off", "--duration", "3.5", "--out",
-                                          dir / "out", "--no-plots"},
-                                         dir / "live.out", dir / "live.err");
+  const pid_t live = test::spawn_process(
+      {test::dynzone_binary(), "live", "--lcm-url", url, "--telemetry", "off", "--duration", "3.5", "--out", dir / "out", "--no-plots"},
+      dir / "live.out", dir / "live.err");
   ASSERT_TRUE(test::wait_for_text(dir / "live.out", "Ctrl-C ends")) << read_text(dir / "live.err");
   const pid_t player = test::spawn_process({"lcm-logplayer", "--lcm-url=" + url, dir / "bad.lcmlog"}, dir / "p.out", dir / "p.err");
   ASSERT_EQ(test::wait_process(live), 0) << read_text(dir / "live.err");
@@ -323,7 +339,7 @@ TEST(Live, BadMessagesAreCountedAndKeepTheRobotStopped) {
   const nlohmann::json events = nlohmann::json::parse(read_text(dir / "out/events.json"));
   ASSERT_FALSE(events.empty());
   EXPECT_EQ(events[0]["kind"], "stale_input");
-  for (const auto& e : events) EXPECT_NE(e["kind"], "restart") << out;   // never a valid skeleton: never moves
+  for (const auto& e : events) EXPECT_NE(e["kind"], "restart") << out;  // never a valid skeleton: never moves
   // 60 sent: 12 with NaN and 12 too far are rejected, 24 do not decode, 12 are in an unknown frame.
   EXPECT_NE(out.find("skeletons: 60 received, 0 used, 24 did not decode, 24 rejected, 12 in an unknown frame"), std::string::npos) << out;
 }
@@ -338,9 +354,9 @@ TEST(Live, RejectsBadOptions) {
 
 TEST(Replay, RealtimeEndsCleanlyOnSigint) {
   TempDir dir("dynzone_replay_sigint");
-  const pid_t replay = test::spawn_process({test::dynzone_binary(), "replay", kSession, "--realtime", "--telemetry", "off", "--out",
-                                            dir / "out", "--no-plots"},
-                                           dir / "r.out", dir / "r.err");
+  const pid_t replay = test::spawn_process(
+      {test::dynzone_binary(), "replay", kSession, "--realtime", "--telemetry", "off", "--out", dir / "out", "--no-plots"}, dir / "r.out",
+      dir / "r.err");
   std::this_thread::sleep_for(std::chrono::milliseconds(2500));
   ::kill(replay, SIGINT);
   EXPECT_EQ(test::wait_process(replay), 0) << read_text(dir / "r.err");

@@ -44,7 +44,8 @@ TEST(Scenario, LoadsTable1) {
 TEST(Scenario, BadInput) {
   EXPECT_THROW(load_scenario("/nonexistent.yaml", test::panda()), std::runtime_error);
   expect_error("name: x\nt_wp_s: 2\nwaypoints_rad: [" + kGood + ", [0, 0, 0, -1, 0, 1, 0, 9]]\n", "waypoints_rad[1] must have 7 numbers");
-  expect_error("name: x\nt_wp_s: 2\nwaypoints_rad: [" + kGood + ", [0, 0, 0, 0.5, 0, 1, 0]]\n", "waypoints_rad[1] joint 4 = 0.5 rad is outside");
+  expect_error("name: x\nt_wp_s: 2\nwaypoints_rad: [" + kGood + ", [0, 0, 0, 0.5, 0, 1, 0]]\n",
+               "waypoints_rad[1] joint 4 = 0.5 rad is outside");
   expect_error("name: x\nt_wp_s: 0\nwaypoints_rad: [" + kGood + ", " + kGood + "]\n", "t_wp_s = 0 s must lie in [0.001, 86400] s");
   expect_error("name: x\nt_wp_s: 2\nwaypoints_rad: [" + kGood + "]\n", "at least one way point");
   expect_error("name: x\nt_wp_s: 2\nspeed: 3\nwaypoints_rad: [" + kGood + ", " + kGood + "]\n", "unknown key 'speed'");
@@ -83,7 +84,8 @@ TEST(Scenario, TaskCheckExitsNonZeroForAnInfeasibleScenario) {
   const test::CliResult r = test::run_cli({"task", "check", "--scenario", path});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("INFEASIBLE"), std::string::npos) << r.out;
-  EXPECT_NE(r.err.find("dynzone: error: scenario '" + path + "' is infeasible: segment 0 -> 1: peak |qd|/limit = "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("dynzone: error: scenario '" + path + "' is infeasible: segment 0 -> 1: peak |qd|/limit = "), std::string::npos)
+      << r.err;
   const test::CliResult ok = test::run_cli({"task", "check"});
   EXPECT_EQ(ok.code, 0) << ok.err;
 }

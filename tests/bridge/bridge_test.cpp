@@ -141,8 +141,11 @@ drake::lcmt_panda_command velocity_command(const robot::Vector7d& v, std::int64_
 
 /// A session against the driver on `url`, as a child process.
 pid_t start_session(const TempDir& dir, const std::string& url, std::vector<std::string> extra = {}) {
-  std::vector<std::string> args = {test::dynzone_binary(), "replay", kSession, "--seed", "1", "--realtime", "--robot", "lcm",
-                                   "--lcm-url", url, "--telemetry", "off", "--no-plots", "--out", dir / "out"};
+  // The task takes about 11 s with this person; 30 s bounds a run whose cycles come late (the
+  // sanitizer builds), where a real robot stops and waits.
+  std::vector<std::string> args = {
+      test::dynzone_binary(), "replay", kSession,     "--seed",     "1",  "--realtime", "--robot",  "lcm", "--lcm-url", url,
+      "--telemetry",          "off",    "--no-plots", "--max-time", "30", "--out",      dir / "out"};
   args.insert(args.end(), extra.begin(), extra.end());
   return test::spawn_process(args, dir / "session.out", dir / "session.err");
 }
@@ -161,8 +164,8 @@ TEST(Bridge, ARecordedSessionThroughTheDriverMatchesTheInProcessPlant) {
   const std::string url = test::multicast_url(7721);
   if (url.empty()) GTEST_SKIP() << kNoMulticast;
   TempDir dir("dynzone_bridge_oracle");
-  const test::CliResult local =
-      run_cli({"replay", kSession, "--seed", "1", "--realtime", "--telemetry", "off", "--no-plots", "--out", dir / "local"});
+  const test::CliResult local = run_cli(
+      {"replay", kSession, "--seed", "1", "--realtime", "--telemetry", "off", "--no-plots", "--max-time", "30", "--out", dir / "local"});
   ASSERT_EQ(local.code, 0) << local.err;
   Driver driver(dir, url, {"--seed", "1"});
   ASSERT_TRUE(driver.ready()) << driver.err();
@@ -172,12 +175,13 @@ TEST(Bridge, ARecordedSessionThroughTheDriverMatchesTheInProcessPlant) {
   const std::string both = local.out + "\n---- over LCM ----\n" + read_text(dir / "session.out");
   EXPECT_EQ(b["contacts_while_moving"], 0) << both;
   EXPECT_EQ(a["contacts_while_moving"], 0) << both;
+#ifdef DYNZONE_SANITIZE
+  // Under the sanitizers neither loop keeps 1 kHz: over LCM late cycles stop the robot (deadlines
+  // are enforced for a real robot), and the runs part.
+  EXPECT_NE(b["end_reason"], "robot_fault") << both;
+#else
   EXPECT_TRUE(b["finished"].get<bool>()) << both;
   EXPECT_EQ(b["end_reason"], "finished");
-#ifdef DYNZONE_SANITIZE
-  // Under the sanitizers neither loop keeps 1 kHz: late cycles stop the robot and the runs part.
-  (void)a;
-#else
   EXPECT_NEAR(b["t_time_s"].get<double>(), a["t_time_s"].get<double>(), 2 * 0.005) << both;
   EXPECT_LE(std::abs(b["r_stops"].get<int>() - a["r_stops"].get<int>()), 1) << both;
 #endif
@@ -285,7 +289,7 @@ TEST(Bridge, TheDriverKilledEndsTheSessionAndNothingMoreIsSent) {
   EXPECT_EQ(metrics["end_reason"], "robot_fault");
   EXPECT_FALSE(metrics["finished"].get<bool>());
   const nlohmann::json events = json_file(dir / "out/events.json");
-  EXPECT_TRUE(any_event(events, "error", "robot: the newest status is")) << events.dump(1);   // stale first: a stop
+  EXPECT_TRUE(any_event(events, "error", "robot: the newest status is")) << events.dump(1);  // stale first: a stop
   EXPECT_TRUE(any_event(events, "error", "robot: no status on PANDA_STATUS")) << events.dump(1);
 }
 
@@ -304,8 +308,10 @@ TEST(Bridge, AStatusThatComesLateStopsTheRobotAndItGoesOnWhenItReturns) {
     std::atomic<int> held{0};
     static void on(const lcm_recv_buf_t* rbuf, const char*, void* self) {
       auto& r = *static_cast<Relay*>(self);
-      if (r.hold) ++r.held;
-      else r.bus.publish(kStatusChannel, rbuf->data, rbuf->data_size);
+      if (r.hold)
+        ++r.held;
+      else
+        r.bus.publish(kStatusChannel, rbuf->data, rbuf->data_size);
     }
   } relay{lcm::LCM(url)};
   lcm_subscribe(relay.bus.getUnderlyingLCM(), "PANDA_STATUS_WIRE", &Relay::on, &relay);
@@ -314,7 +320,7 @@ TEST(Bridge, AStatusThatComesLateStopsTheRobotAndItGoesOnWhenItReturns) {
   });
   const pid_t session = start_session(dir, url);
   ASSERT_TRUE(test::wait_for_text(dir / "session.out", "velocity commands on")) << read_text(dir / "session.err");
-  std::this_thread::sleep_for(std::chrono::milliseconds(1000));   // the robot moving along the first segment
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // the robot moving along the first segment
   relay.hold = true;
   std::this_thread::sleep_for(std::chrono::milliseconds(60));
   relay.hold = false;
@@ -325,11 +331,13 @@ TEST(Bridge, AStatusThatComesLateStopsTheRobotAndItGoesOnWhenItReturns) {
   EXPECT_GE(relay.held.load(), 50);
   const nlohmann::json events = json_file(dir / "out/events.json");
   EXPECT_TRUE(any_event(events, "error", "robot: the newest status is")) << events.dump(1);
-  EXPECT_TRUE(any_event(events, "stop", "stop: input robot_invalid")) << events.dump(1);
-  EXPECT_TRUE(any_event(events, "restart", "restart towards way point")) << events.dump(1);
   const nlohmann::json metrics = json_file(dir / "out/metrics.json");
-  EXPECT_TRUE(metrics["finished"].get<bool>());
+#ifndef DYNZONE_SANITIZE  // there, late cycles may have stopped the robot already (see the oracle above)
+  EXPECT_TRUE(any_event(events, "stop", "stop: input robot_invalid")) << events.dump(1);
   EXPECT_GE(metrics["stops_for_input"].get<int>(), 1);
+  EXPECT_TRUE(any_event(events, "restart", "restart towards way point")) << events.dump(1);
+  EXPECT_TRUE(metrics["finished"].get<bool>());
+#endif
   EXPECT_EQ(metrics["contacts_while_moving"], 0);
 }
 
@@ -376,7 +384,8 @@ TEST(Bridge, TheRobotInItsErrorStateEndsTheSession) {
   const std::string err = read_text(dir / "session.err");
   EXPECT_NE(err.find("the robot reports mode reflex, not move"), std::string::npos) << err;
   EXPECT_EQ(driver.stop(), 1);
-  EXPECT_NE(driver.err().find("a command for control_mode_expected 2; this driver runs position mode (1)"), std::string::npos) << driver.err();
+  EXPECT_NE(driver.err().find("a command for control_mode_expected 2; this driver runs position mode (1)"), std::string::npos)
+      << driver.err();
   EXPECT_NE(driver.out().find("joint travel 0.0000 rad"), std::string::npos) << driver.out();
 }
 
@@ -434,8 +443,10 @@ TEST(Bridge, SessionOptionsAreChecked) {
             std::string::npos);
   // Nobody on the bus: a named error within the 5 s wait, nothing run.
   const std::string none = err_of({"--robot", "lcm", "--realtime", "--lcm-url", "memq://"});
-  EXPECT_NE(none.find("no robot status on PANDA_STATUS of 'memq://' within 5.0 s (is drake-franka-driver or `dynzone robot driver --sim` running"),
-            std::string::npos)
+  EXPECT_NE(
+      none.find(
+          "no robot status on PANDA_STATUS of 'memq://' within 5.0 s (is drake-franka-driver or `dynzone robot driver --sim` running"),
+      std::string::npos)
       << none;
 }
 
@@ -452,19 +463,19 @@ TEST(LcmPanda, ItsOwnCommandsAreNotAForeignCommanderAndSilenceIsStaleThenLost) {
   EXPECT_TRUE(reading.measured.q_rad.array().isNaN().all());
   for (int i = 0; i < 50; ++i) {
     plant.measure(0.001 * i, reading);
-    plant.apply(ref, reading);   // open loop while the state is unknown: the reference's velocity
+    plant.apply(ref, reading);  // open loop while the state is unknown: the reference's velocity
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));   // memq delivers them to our own subscription
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // memq delivers them to our own subscription
   LcmPandaStats st = plant.stats();
   EXPECT_EQ(st.commands_sent, 50);
   EXPECT_EQ(st.foreign_commands, 0);
-  EXPECT_TRUE(std::isnan(st.latency_p50_s));   // no status: no latency to measure
+  EXPECT_TRUE(std::isnan(st.latency_p50_s));  // no status: no latency to measure
   std::this_thread::sleep_for(std::chrono::milliseconds(250));
   plant.measure(1.0, reading);
   EXPECT_EQ(reading.fault, robot::PlantFault::kDriverLost);
   EXPECT_NE(plant.describe_fault().find("no status on PANDA_STATUS for 0.3"), std::string::npos) << plant.describe_fault();
-  plant.apply(ref, reading);   // a fault that ends the session: nothing more is sent
+  plant.apply(ref, reading);  // a fault that ends the session: nothing more is sent
   EXPECT_EQ(plant.stats().commands_sent, 50);
 }
 
@@ -500,14 +511,14 @@ TEST(LcmPanda, GarbageOnTheStatusChannelIsCountedAndNeverTrusted) {
   truncated.resize(100);
   bad.push_back(truncated);
   std::vector<std::uint8_t> flipped = encoded(good);
-  flipped[0] ^= 0xff;   // another fingerprint
+  flipped[0] ^= 0xff;  // another fingerprint
   bad.push_back(flipped);
-  bad.push_back(std::vector<std::uint8_t>(100'000, 0x5a));   // huge noise
+  bad.push_back(std::vector<std::uint8_t>(100'000, 0x5a));  // huge noise
   for (const auto& b : bad) peer.publish(kStatusChannel, b.data(), static_cast<unsigned>(b.size()));
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   robot::PlantReading reading;
   plant.measure(0.0, reading);
-  EXPECT_EQ(reading.fault, robot::PlantFault::kStatusStale);   // nothing trusted yet
+  EXPECT_EQ(reading.fault, robot::PlantFault::kStatusStale);  // nothing trusted yet
   LcmPandaStats st = plant.stats();
   EXPECT_EQ(st.statuses, 0);
   EXPECT_EQ(st.statuses_rejected, 5);

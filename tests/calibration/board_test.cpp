@@ -74,8 +74,8 @@ TEST(ObserveTagBoard, PairsDetectionsAndSkipsAmbiguousIds) {
     d.corners_px = {Eigen::Vector2d(x, 10), Eigen::Vector2d(x + 10, 10), Eigen::Vector2d(x + 10, 0), Eigen::Vector2d(x, 0)};
     return d;
   };
-  BoardObservation obs = observe_tag_board(board, {detection("tag36h11", 3, 0), detection("tag36h11", 4, 20),
-                                                   detection("tag36h11", 9, 40), detection("tag25h9", 3, 60)});
+  BoardObservation obs = observe_tag_board(
+      board, {detection("tag36h11", 3, 0), detection("tag36h11", 4, 20), detection("tag36h11", 9, 40), detection("tag25h9", 3, 60)});
   EXPECT_EQ(obs.tags_found, 2);
   EXPECT_EQ(obs.points_Board.size(), 8u);
   EXPECT_TRUE(obs.points_px[4].isApprox(Eigen::Vector2d(20, 10)));

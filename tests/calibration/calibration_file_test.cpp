@@ -94,8 +94,10 @@ TEST_F(BadCalibrationFile, KeysAndValues) {
   expect_error("  fx_px:", "  focal_px: 1\n  fx_px:", "cal.yaml: intrinsics.focal_px: unknown key");
   expect_error("  views: 15\n", "", "cal.yaml: provenance.views: missing key");
   expect_error("translation_m: [", "translation_m: [9, ", "cal.yaml: X_BaseCamera.translation_m has 4 values, expected 3");
-  expect_error("workspace_distance_m: 2.5", "workspace_distance_m: -1", "expected_error.workspace_distance_m = -1 must lie in (0, 10.855] m");
-  expect_error("position_error_m: ", "position_error_m: 0.0001 #", "must be >= 3 (sigma_translation_m + workspace_distance_m * sigma_rotation)");
+  expect_error("workspace_distance_m: 2.5", "workspace_distance_m: -1",
+               "expected_error.workspace_distance_m = -1 must lie in (0, 10.855] m");
+  expect_error("position_error_m: ", "position_error_m: 0.0001 #",
+               "must be >= 3 (sigma_translation_m + workspace_distance_m * sigma_rotation)");
   expect_error("sigma_translation_m: ", "sigma_translation_m: -0.1 #", "sigma_translation_m = -0.1 must lie in [0, 1] m");
   expect_error("fx_px: ", "fx_px: nope #", "cal.yaml: intrinsics.fx_px = 'nope' is not a finite number");
   expect_error("distortion_model: plumb_bob", "distortion_model: fisheye", "intrinsics.distortion_model = 'fisheye' is not supported");
@@ -109,7 +111,8 @@ TEST_F(BadCalibrationFile, KeysAndValues) {
 TEST_F(BadCalibrationFile, ImplausibleValues) {
   const std::size_t at = text_.find("translation_m: [");
   const std::string translation = text_.substr(at, text_.find(']', at) + 1 - at);
-  expect_error(translation, "translation_m: [1e300, 0, 1]", "cal.yaml: X_BaseCamera.translation_m = [1e+300, 0, 1] puts the camera 1e+300 m");
+  expect_error(translation, "translation_m: [1e300, 0, 1]",
+               "cal.yaml: X_BaseCamera.translation_m = [1e+300, 0, 1] puts the camera 1e+300 m");
   expect_error(translation, "translation_m: [1000, 0, 1]", "puts the camera 1000.0005 m from the robot base, more than the plausible 10 m");
   expect_error("fx_px: ", "fx_px: 1e300 #", "cal.yaml: intrinsics: fx = 1e+300 must lie in (0, ");
   expect_error("image_width_px: 1280", "image_width_px: 1000000", "image_width = 1000000 must lie in [1, 16384]");
@@ -118,7 +121,8 @@ TEST_F(BadCalibrationFile, ImplausibleValues) {
 }
 
 TEST_F(BadCalibrationFile, DuplicateKeys) {
-  expect_error("  translation_m:", "  translation_m: [1000, 0, 0]\n  translation_m:", "cal.yaml: duplicate key 'X_BaseCamera.translation_m' (line");
+  expect_error(
+      "  translation_m:", "  translation_m: [1000, 0, 0]\n  translation_m:", "cal.yaml: duplicate key 'X_BaseCamera.translation_m' (line");
   expect_error("version: 1", "version: 1\nversion: 1", "cal.yaml: duplicate key 'version'");
 }
 

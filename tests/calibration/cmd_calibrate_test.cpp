@@ -89,8 +89,8 @@ TEST(CalibrateDetect, BadInputExitsWithANamedError) {
 
 TEST(CalibrateIntrinsics, WritesCameraInfo) {
   const fs::path dir = fresh_dir("cmd_intrinsics");
-  const CommandResult r = dynzone({"calibrate", "intrinsics", "--images", kChess, "--board", "chessboard:9x6:0.025", "--out",
-                         (dir / "camera.yaml").string()});
+  const CommandResult r =
+      dynzone({"calibrate", "intrinsics", "--images", kChess, "--board", "chessboard:9x6:0.025", "--out", (dir / "camera.yaml").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("views        13 used of 13"), std::string::npos) << r.out;
   const cal::CameraIntrinsics k = cal::read_camera_info_file(dir / "camera.yaml");
@@ -123,8 +123,8 @@ TEST(CalibrateExtrinsics, HandEyeFromFilesThenShow) {
   cal::write_camera_info_file(dir / "camera.yaml", intrinsics);
 
   const CommandResult r = dynzone({"calibrate", "extrinsics", "--intrinsics", (dir / "camera.yaml").string(), "--method", "handeye",
-                         "--board", "taggrid:2x2:0.07:0.014", "--images", (dir / "images").string(), "--poses",
-                         (dir / "poses.csv").string(), "--out", (dir / "calibration.yaml").string()});
+                                   "--board", "taggrid:2x2:0.07:0.014", "--images", (dir / "images").string(), "--poses",
+                                   (dir / "poses.csv").string(), "--out", (dir / "calibration.yaml").string()});
   ASSERT_EQ(r.code, 0) << r.err << r.out;
   const cal::CameraCalibration c = cal::read_calibration_file(dir / "calibration.yaml");
   EXPECT_LT((c.X_BaseCamera.translation() - scene.X_BaseCamera.translation()).norm(), 0.002);
@@ -135,9 +135,9 @@ TEST(CalibrateExtrinsics, HandEyeFromFilesThenShow) {
 
   // The same with one pose missing, and with the method missing.
   std::ofstream(dir / "short.csv") << "v10.png 0 0 0 1 0 0 0\n";
-  CommandResult bad = dynzone({"calibrate", "extrinsics", "--intrinsics", (dir / "camera.yaml").string(), "--method", "handeye",
-                     "--board", "taggrid:2x2:0.07:0.014", "--images", (dir / "images").string(), "--poses",
-                     (dir / "short.csv").string(), "--out", (dir / "c2.yaml").string()});
+  CommandResult bad = dynzone({"calibrate", "extrinsics", "--intrinsics", (dir / "camera.yaml").string(), "--method", "handeye", "--board",
+                               "taggrid:2x2:0.07:0.014", "--images", (dir / "images").string(), "--poses", (dir / "short.csv").string(),
+                               "--out", (dir / "c2.yaml").string()});
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.err.find("short.csv has 1 robot poses but there are 12 images"), std::string::npos) << bad.err;
   bad = dynzone({"calibrate", "extrinsics", "--intrinsics", (dir / "camera.yaml").string()});
@@ -150,8 +150,11 @@ std::string calibration_yaml(const std::string& rotation, const std::string& tra
   return "format: dynzone-camera-calibration\n"
          "version: 1\n"
          "X_BaseCamera:\n"
-         "  rotation: " + rotation + "\n"
-         "  translation_m: " + translation_m + "\n" +
+         "  rotation: " +
+         rotation +
+         "\n"
+         "  translation_m: " +
+         translation_m + "\n" +
          R"(intrinsics: {image_width_px: 640, image_height_px: 480, fx_px: 600, fy_px: 600, cx_px: 320, cy_px: 240,
              distortion_model: plumb_bob, distortion_coefficients: [0, 0, 0, 0, 0]}
 expected_error: {position_error_m: 0.01, workspace_distance_m: 2, sigma_translation_m: 0.001, sigma_rotation_deg: 0.01}
@@ -172,7 +175,8 @@ TEST(CalibrateShow, AnImplausibleTranslationIsRefused) {
   std::ofstream(dir / "far.yaml") << calibration_yaml("[[1, 0, 0], [0, 1, 0], [0, 0, 1]]", "[1e300, 0, 1]");
   const CommandResult r = dynzone({"calibrate", "show", (dir / "far.yaml").string()});
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("dynzone: error: " + (dir / "far.yaml").string() + ": X_BaseCamera.translation_m = [1e+300, 0, 1]"), std::string::npos)
+  EXPECT_NE(r.err.find("dynzone: error: " + (dir / "far.yaml").string() + ": X_BaseCamera.translation_m = [1e+300, 0, 1]"),
+            std::string::npos)
       << r.err;
 }
 
@@ -204,8 +208,8 @@ TEST(CalibrateCommand, ExtrinsicsFromARobotLog) {
   };
   write(dir / "session.lcmlog", bytes);
   const CommandResult ok = dynzone({"calibrate", "extrinsics", "--intrinsics", camera.string(), "--method", "handeye", "--board",
-                                    "taggrid:2x2:0.07:0.014", "--robot-log", (dir / "session.lcmlog").string(), "--status-channel",
-                                    "ARM", "--image-channel", "CAM", "--out", (dir / "calibration.yaml").string()});
+                                    "taggrid:2x2:0.07:0.014", "--robot-log", (dir / "session.lcmlog").string(), "--status-channel", "ARM",
+                                    "--image-channel", "CAM", "--out", (dir / "calibration.yaml").string()});
   ASSERT_EQ(ok.code, 0) << ok.out << ok.err;
   EXPECT_NE(ok.out.find("6 robot poses at rest with an image"), std::string::npos) << ok.out;
   const cal::CameraCalibration c = cal::read_calibration_file(dir / "calibration.yaml");
@@ -218,14 +222,13 @@ TEST(CalibrateCommand, ExtrinsicsFromARobotLog) {
   for (std::size_t i = event3; i < event3 + 4; ++i) corrupt[i] = 0;
   write(dir / "corrupt.lcmlog", corrupt);
   const CommandResult bad = dynzone({"calibrate", "extrinsics", "--intrinsics", camera.string(), "--method", "handeye", "--board",
-                                     "taggrid:2x2:0.07:0.014", "--robot-log", (dir / "corrupt.lcmlog").string(), "--status-channel",
-                                     "ARM", "--image-channel", "CAM", "--out", (dir / "x.yaml").string()});
+                                     "taggrid:2x2:0.07:0.014", "--robot-log", (dir / "corrupt.lcmlog").string(), "--status-channel", "ARM",
+                                     "--image-channel", "CAM", "--out", (dir / "x.yaml").string()});
   EXPECT_EQ(bad.code, 1);
-  EXPECT_NE(bad.err.find("dynzone: error: robot log '" + (dir / "corrupt.lcmlog").string() + "' is corrupt"), std::string::npos)
-      << bad.err;
-  const CommandResult channel = dynzone({"calibrate", "extrinsics", "--intrinsics", camera.string(), "--method", "handeye", "--board",
-                                         "taggrid:2x2:0.07:0.014", "--robot-log", (dir / "session.lcmlog").string(), "--out",
-                                         (dir / "x.yaml").string()});
+  EXPECT_NE(bad.err.find("dynzone: error: robot log '" + (dir / "corrupt.lcmlog").string() + "' is corrupt"), std::string::npos) << bad.err;
+  const CommandResult channel =
+      dynzone({"calibrate", "extrinsics", "--intrinsics", camera.string(), "--method", "handeye", "--board", "taggrid:2x2:0.07:0.014",
+               "--robot-log", (dir / "session.lcmlog").string(), "--out", (dir / "x.yaml").string()});
   EXPECT_EQ(channel.code, 1);
   EXPECT_NE(channel.err.find("has no images on channel 'CAMERA' (channels in the log: ARM ("), std::string::npos) << channel.err;
   EXPECT_FALSE(fs::exists(dir / "x.yaml"));

@@ -80,8 +80,8 @@ std::vector<ExtrinsicsView> detected_views(const testing::HandEyeScene& scene) {
   const TagDetector detector(params);
   std::vector<ExtrinsicsView> views;
   for (std::size_t i = 0; i < scene.images.size(); ++i) {
-    views.push_back({"view" + std::to_string(i), observe_tag_board(scene.board, detector.detect(scene.images[i])),
-                     scene.X_BaseFlange_measured[i]});
+    views.push_back(
+        {"view" + std::to_string(i), observe_tag_board(scene.board, detector.detect(scene.images[i])), scene.X_BaseFlange_measured[i]});
   }
   return views;
 }
@@ -94,15 +94,14 @@ TEST(HandEye, RenderedImagesGiveThePoseWithin2mmAnd0p2deg) {
   EXPECT_TRUE(result.skipped.empty());
   for (const auto& m : result.methods) {
     const auto e = pose_error(m.X_BaseCamera, true_X_BaseCamera());
-    RecordProperty(to_string(m.method) + "_error", std::to_string(1e3 * e.translation_m) + " mm " +
-                                                       std::to_string(e.rotation_deg) + " deg");
+    RecordProperty(to_string(m.method) + "_error",
+                   std::to_string(1e3 * e.translation_m) + " mm " + std::to_string(e.rotation_deg) + " deg");
     std::printf("  %-10s %6.2f mm %6.3f deg\n", to_string(m.method).c_str(), 1e3 * e.translation_m, e.rotation_deg);
   }
   const auto e = pose_error(result.X_BaseCamera, true_X_BaseCamera());
-  std::printf("  refined    %6.2f mm %6.3f deg (from %s); sigma %.2f mm %.3f deg; bound at 1 m %.2f mm\n",
-              1e3 * e.translation_m, e.rotation_deg, to_string(result.initial_method).c_str(),
-              1e3 * result.uncertainty.sigma_translation_m, result.uncertainty.sigma_rotation_rad / kDeg,
-              1e3 * result.uncertainty.position_error_bound_m(1.0));
+  std::printf("  refined    %6.2f mm %6.3f deg (from %s); sigma %.2f mm %.3f deg; bound at 1 m %.2f mm\n", 1e3 * e.translation_m,
+              e.rotation_deg, to_string(result.initial_method).c_str(), 1e3 * result.uncertainty.sigma_translation_m,
+              result.uncertainty.sigma_rotation_rad / kDeg, 1e3 * result.uncertainty.position_error_bound_m(1.0));
   EXPECT_LT(e.translation_m, 0.002);
   EXPECT_LT(e.rotation_deg, 0.2);
   // The stated bound covers the actual error of a point 1 m in front of the camera.
@@ -185,7 +184,6 @@ TEST(HandEye, MismatchedImageAndPoseIsRejected) {
   EXPECT_NE(message.find("reprojects with RMS"), std::string::npos) << message;
   EXPECT_NE(message.find("worst view"), std::string::npos) << message;
 }
-
 
 TEST(HandEye, DegenerateRotationsAboutOneAxisAreRejected) {
   const CameraIntrinsics camera = testing::hd_camera();
@@ -281,8 +279,7 @@ TEST(KnownTarget, RenderedImagesGiveThePoseWithin2mmAnd0p2deg) {
 TEST(KnownTarget, NoViewWithTheBoardIsAnError) {
   ExtrinsicsView blank;
   blank.name = "wall.png";
-  const std::string message =
-      error_of([&] { calibrate_from_known_target({blank}, testing::hd_camera(), KnownTargetParams{}); });
+  const std::string message = error_of([&] { calibrate_from_known_target({blank}, testing::hd_camera(), KnownTargetParams{}); });
   EXPECT_NE(message.find("'wall.png'"), std::string::npos) << message;
   KnownTargetParams bad;
   bad.target_sigma_translation_m = -1.0;

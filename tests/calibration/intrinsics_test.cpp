@@ -47,9 +47,8 @@ TEST_P(OpenCvChessboard, MatchesReferenceWithinHalfPercentAndOnePixel) {
   const std::vector<NamedImage> views = chessboard_views();
   ASSERT_EQ(views.size(), 13u);
   const IntrinsicsResult r = calibrate_intrinsics(views, kChessboard, params);
-  std::printf("  fix_aspect_ratio=%d: fx %.2f fy %.2f cx %.2f cy %.2f rms %.3f px (reference fx %.2f cx %.2f cy %.2f)\n",
-              GetParam(), r.intrinsics.fx_px, r.intrinsics.fy_px, r.intrinsics.cx_px, r.intrinsics.cy_px, r.rms_px, kRefFx,
-              kRefCx, kRefCy);
+  std::printf("  fix_aspect_ratio=%d: fx %.2f fy %.2f cx %.2f cy %.2f rms %.3f px (reference fx %.2f cx %.2f cy %.2f)\n", GetParam(),
+              r.intrinsics.fx_px, r.intrinsics.fy_px, r.intrinsics.cx_px, r.intrinsics.cy_px, r.rms_px, kRefFx, kRefCx, kRefCy);
   EXPECT_EQ(r.views.size(), 13u);
   EXPECT_TRUE(r.skipped.empty());
   EXPECT_LT(std::abs(r.intrinsics.fx_px - kRefFx) / kRefFx, 0.005);
@@ -118,9 +117,9 @@ TEST(Intrinsics, TagGridRecoversKnownIntrinsics) {
   const IntrinsicsResult r = calibrate_intrinsics(views, board, params);
   ASSERT_EQ(r.skipped.size(), 1u);
   EXPECT_NE(r.skipped[0].reason.find("only 0 of 20 board tags found (need 4)"), std::string::npos) << r.skipped[0].reason;
-  std::printf("  fx %.2f (%.2f) fy %.2f (%.2f) cx %.2f (%.2f) cy %.2f (%.2f) k1 %.4f (%.4f) rms %.3f\n", r.intrinsics.fx_px,
-              truth.fx_px, r.intrinsics.fy_px, truth.fy_px, r.intrinsics.cx_px, truth.cx_px, r.intrinsics.cy_px, truth.cy_px,
-              r.intrinsics.distortion[0], truth.distortion[0], r.rms_px);
+  std::printf("  fx %.2f (%.2f) fy %.2f (%.2f) cx %.2f (%.2f) cy %.2f (%.2f) k1 %.4f (%.4f) rms %.3f\n", r.intrinsics.fx_px, truth.fx_px,
+              r.intrinsics.fy_px, truth.fy_px, r.intrinsics.cx_px, truth.cx_px, r.intrinsics.cy_px, truth.cy_px, r.intrinsics.distortion[0],
+              truth.distortion[0], r.rms_px);
   EXPECT_LT(std::abs(r.intrinsics.fx_px - truth.fx_px) / truth.fx_px, 0.005);
   EXPECT_LT(std::abs(r.intrinsics.fy_px - truth.fy_px) / truth.fy_px, 0.005);
   EXPECT_LT(std::abs(r.intrinsics.cx_px - truth.cx_px), 1.0);
@@ -158,8 +157,8 @@ TEST(CameraInfoFile, RoundTripAndRosKeys) {
   EXPECT_DOUBLE_EQ(back.cy_px, r.intrinsics.cy_px);
   EXPECT_TRUE(back.distortion.isApprox(r.intrinsics.distortion, 1e-14));
   const std::string text = camera_info_yaml(r, "left");
-  for (const char* key : {"image_width: 640", "camera_name: left", "distortion_model: plumb_bob", "camera_matrix:",
-                          "rectification_matrix:", "projection_matrix:", "rms_reprojection_error_px:", "left14.jpg:"}) {
+  for (const char* key : {"image_width: 640", "camera_name: left", "distortion_model: plumb_bob",
+                          "camera_matrix:", "rectification_matrix:", "projection_matrix:", "rms_reprojection_error_px:", "left14.jpg:"}) {
     EXPECT_NE(text.find(key), std::string::npos) << key;
   }
 }
@@ -193,8 +192,9 @@ projection_matrix:
 }
 
 TEST(CameraInfoFile, StrictErrorsNameFileAndKey) {
-  const std::string good = "image_width: 640\nimage_height: 480\ncamera_matrix: {rows: 3, cols: 3, data: [500, 0, 320, 0, 500, 240, 0, 0, 1]}\n"
-                           "distortion_model: plumb_bob\ndistortion_coefficients: {rows: 1, cols: 5, data: [0, 0, 0, 0, 0]}\n";
+  const std::string good =
+      "image_width: 640\nimage_height: 480\ncamera_matrix: {rows: 3, cols: 3, data: [500, 0, 320, 0, 500, 240, 0, 0, 1]}\n"
+      "distortion_model: plumb_bob\ndistortion_coefficients: {rows: 1, cols: 5, data: [0, 0, 0, 0, 0]}\n";
   EXPECT_NO_THROW(parse_camera_info(good, "c.yaml"));
   const auto expect_error = [](const std::string& text, const std::string& fragment) {
     const std::string message = error_of([&] { parse_camera_info(text, "c.yaml"); });
@@ -204,7 +204,8 @@ TEST(CameraInfoFile, StrictErrorsNameFileAndKey) {
   expect_error("image_width: 640\n", "c.yaml: image_height: missing key");
   expect_error(std::string(good).replace(good.find("plumb_bob"), 9, "equidistant"), "distortion_model = 'equidistant' is not supported");
   expect_error(std::string(good).replace(good.find("500, 0, 320"), 11, "500, 2, 320"), "camera_matrix must be [fx 0 cx");
-  expect_error(std::string(good).replace(good.find("[0, 0, 0, 0, 0]"), 15, "[0, 0, 0, 0]"), "c.yaml: distortion_coefficients.data has 4 values, expected 5");
+  expect_error(std::string(good).replace(good.find("[0, 0, 0, 0, 0]"), 15, "[0, 0, 0, 0]"),
+               "c.yaml: distortion_coefficients.data has 4 values, expected 5");
   expect_error(std::string(good).replace(good.find("640"), 3, "abc"), "c.yaml: image_width = 'abc' is not an integer");
   expect_error(std::string(good).replace(good.find("320"), 3, "900"), "c.yaml: cx = 900 must lie inside the image width");
   expect_error("image_width: [640\n", "c.yaml:");

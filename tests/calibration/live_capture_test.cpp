@@ -81,8 +81,8 @@ class Child {
 };
 
 const FlangeKinematics& panda_kinematics() {
-  static const FlangeKinematics k = load_flange_kinematics(dynzone::test::data_path("robots/panda.urdf"),
-                                                           dynzone::test::data_path("robots/panda_params.yaml"));
+  static const FlangeKinematics k =
+      load_flange_kinematics(dynzone::test::data_path("robots/panda.urdf"), dynzone::test::data_path("robots/panda_params.yaml"));
   return k;
 }
 
@@ -156,8 +156,8 @@ TEST(LiveCapture, AutoCaptureFromLcmLogplayerUntilEnoughViews) {
   EXPECT_LE(cal.provenance.views, 15);
   EXPECT_LT(e.translation_m, 0.002) << text;
   EXPECT_LT(e.rotation_deg, 0.2) << text;
-  for (const char* expected : {"live on udpm://", "a view is taken each time the robot has been at rest for 0.4 s", "live: t ",
-                               "at rest", "4 of 4 board tags", "view 1 'live view at t", "enough views"}) {
+  for (const char* expected : {"live on udpm://", "a view is taken each time the robot has been at rest for 0.4 s", "live: t ", "at rest",
+                               "4 of 4 board tags", "view 1 'live view at t", "enough views"}) {
     EXPECT_NE(text.find(expected), std::string::npos) << expected << " in\n" << text;
   }
 }

@@ -33,8 +33,7 @@ TEST(TagPose, AprilTagAndIppeRecoverKnownPoses) {
   const CameraIntrinsics camera = testing::hd_camera();
   const double size_m = 0.16;
   const TagBoard board = TagBoard::single("tag36h11", 42, size_m);
-  const Eigen::Isometry3d truths[] = {pose(rpy_deg(20, -10, 5), {0.05, -0.02, 0.6}),
-                                      pose(rpy_deg(-30, 15, 40), {-0.1, 0.05, 0.7}),
+  const Eigen::Isometry3d truths[] = {pose(rpy_deg(20, -10, 5), {0.05, -0.02, 0.6}), pose(rpy_deg(-30, 15, 40), {-0.1, 0.05, 0.7}),
                                       pose(rpy_deg(10, 35, -20), {0.12, 0.08, 0.8})};
   std::uint32_t seed = 1;
   for (const Eigen::Isometry3d& truth : truths) {

@@ -28,8 +28,8 @@ using testing::pose_error;
 using testing::SessionSpec;
 
 const FlangeKinematics& panda_kinematics() {
-  static const FlangeKinematics k = load_flange_kinematics(dynzone::test::data_path("robots/panda.urdf"),
-                                                           dynzone::test::data_path("robots/panda_params.yaml"));
+  static const FlangeKinematics k =
+      load_flange_kinematics(dynzone::test::data_path("robots/panda.urdf"), dynzone::test::data_path("robots/panda_params.yaml"));
   return k;
 }
 
@@ -116,8 +116,8 @@ TEST(RobotLog, SessionLogGivesThePoseWithin2mmAnd0p2deg) {
   EXPECT_NE(cal.provenance.details.find("views from robot log " + log.string() + " (PANDA_STATUS, CAMERA)"), std::string::npos)
       << cal.provenance.details;
   const std::string text = out.str();
-  for (const char* expected : {"29 images on 'CAMERA'", "15 robot poses at rest", "skipped 'session.lcmlog event", "robot moving",
-                               "enough views"}) {
+  for (const char* expected :
+       {"29 images on 'CAMERA'", "15 robot poses at rest", "skipped 'session.lcmlog event", "robot moving", "enough views"}) {
     EXPECT_NE(text.find(expected), std::string::npos) << expected << " in\n" << text;
   }
 }
@@ -182,7 +182,7 @@ TEST(RobotLog, RgbBgrAndMjpegImagesGiveTheGreyImage) {
   const std::vector<std::uint8_t> bgr = {50, 100, 200, 50, 100, 200};
   const double luma = 0.299 * 200 + 0.587 * 100 + 0.114 * 50;
   for (const auto& [data, format] : {std::pair<std::vector<std::uint8_t>, int>{rgb, bot_core::image_t::PIXEL_FORMAT_RGB},
-                                      std::pair<std::vector<std::uint8_t>, int>{bgr, bot_core::image_t::PIXEL_FORMAT_BGR}}) {
+                                     std::pair<std::vector<std::uint8_t>, int>{bgr, bot_core::image_t::PIXEL_FORMAT_BGR}}) {
     std::vector<testing::SessionEvent> events = s.events;
     for (auto& e : events) {
       if (e.channel == "CAMERA") e.data = testing::encode_raw_image(e.timestamp_us, 2, 1, 6, format, data);
@@ -254,8 +254,7 @@ TEST(RobotLog, UnknownFingerprintOrWrongTypeOnTheStatusChannelNamesTheEvent) {
   events = small_session().events;
   events[5].data = testing::encode_raw_image(0, 1, 1, 1, bot_core::image_t::PIXEL_FORMAT_GRAY, {7});
   error = read_error(log_of(events));
-  EXPECT_NE(error.find("event 5 on 'PANDA_STATUS': message is a bot_core.image_t, not drake.lcmt_panda_status"),
-            std::string::npos)
+  EXPECT_NE(error.find("event 5 on 'PANDA_STATUS': message is a bot_core.image_t, not drake.lcmt_panda_status"), std::string::npos)
       << error;
   events = small_session().events;
   events[2].data = testing::encode_status(0, robot::Vector7d::Zero(), robot::Vector7d::Zero(), 6);
@@ -293,10 +292,8 @@ TEST(RobotLog, BadImagesNameTheEvent) {
       {testing::encode_raw_image(t, 640, 480, 600, I::PIXEL_FORMAT_GRAY, std::vector<std::uint8_t>(640 * 480)),
        "row_stride 600 is shorter than a row of 640x480 (640 bytes)"},
       {testing::encode_raw_image(t, 0, 480, 0, I::PIXEL_FORMAT_GRAY, {}), "image size 0x480 is not positive"},
-      {testing::encode_raw_image(t, 640, 480, 1920, I::PIXEL_FORMAT_RGB, std::vector<std::uint8_t>(640 * 480)),
-       "data has 307200 bytes"},
-      {testing::encode_raw_image(t, 2, 2, 8, I::PIXEL_FORMAT_RGBA, std::vector<std::uint8_t>(16)),
-       "pixel format RGBA is not supported"},
+      {testing::encode_raw_image(t, 640, 480, 1920, I::PIXEL_FORMAT_RGB, std::vector<std::uint8_t>(640 * 480)), "data has 307200 bytes"},
+      {testing::encode_raw_image(t, 2, 2, 8, I::PIXEL_FORMAT_RGBA, std::vector<std::uint8_t>(16)), "pixel format RGBA is not supported"},
       {testing::encode_raw_image(t, 640, 480, 0, I::PIXEL_FORMAT_MJPEG, std::vector<std::uint8_t>(500, 0xff)),
        "MJPEG data of 500 bytes does not decode"},
   };
@@ -326,14 +323,14 @@ TEST(RobotLog, CorruptLogIsAnErrorNamingTheLog) {
   error = read_error(noise);
   EXPECT_FALSE(error.empty());
   EXPECT_NE(error.find("bad.lcmlog"), std::string::npos) << error;
-  EXPECT_NE(error_of([] { read_robot_log_file("/nonexistent/x.lcmlog", {}, panda_kinematics()); })
-                .find("robot log '/nonexistent/x.lcmlog' cannot be opened"),
+  EXPECT_NE(error_of([] {
+              read_robot_log_file("/nonexistent/x.lcmlog", {}, panda_kinematics());
+            }).find("robot log '/nonexistent/x.lcmlog' cannot be opened"),
             std::string::npos);
   const fs::path dir = testing::fresh_test_dir("robot_log_files");
   EXPECT_NE(error_of([&] { read_robot_log_file(dir, {}, panda_kinematics()); }).find("is not a regular file"), std::string::npos);
   const fs::path empty = write_log(dir, {}, "empty.lcmlog");
-  EXPECT_NE(error_of([&] { read_robot_log_file(empty, {}, panda_kinematics()); }).find("empty.lcmlog' has no images"),
-            std::string::npos);
+  EXPECT_NE(error_of([&] { read_robot_log_file(empty, {}, panda_kinematics()); }).find("empty.lcmlog' has no images"), std::string::npos);
 }
 
 // Seeded random corruption of a valid session: every outcome is a result or a std::exception

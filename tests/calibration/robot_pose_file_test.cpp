@@ -18,8 +18,8 @@ TEST(RobotPoseFile, QuaternionAndMatrixRowsAgree) {
   std::ostringstream text;
   text.precision(17);
   text << "# x y z qw qx qy qz\n0.4, -0.1, 0.5, " << q.w() << ", " << q.x() << ", " << q.y() << ", " << q.z() << "\n\n";
-  text << R(0, 0) << " " << R(0, 1) << " " << R(0, 2) << " 0.4  " << R(1, 0) << " " << R(1, 1) << " " << R(1, 2) << " -0.1  "
-       << R(2, 0) << " " << R(2, 1) << " " << R(2, 2) << " 0.5   0 0 0 1  # same pose as a matrix\n";
+  text << R(0, 0) << " " << R(0, 1) << " " << R(0, 2) << " 0.4  " << R(1, 0) << " " << R(1, 1) << " " << R(1, 2) << " -0.1  " << R(2, 0)
+       << " " << R(2, 1) << " " << R(2, 2) << " 0.5   0 0 0 1  # same pose as a matrix\n";
   const std::vector<RobotPoseRecord> records = parse_robot_poses(text.str(), "poses.csv");
   ASSERT_EQ(records.size(), 2u);
   EXPECT_EQ(records[0].line, 2);
@@ -52,8 +52,7 @@ TEST(RobotPoseFile, CountMismatchAndUnknownImagesAreErrors) {
   EXPECT_NE(error_of([&] { pair_images_with_poses(images, named, "p.csv"); }).find("p.csv:2: image 'x.png' is not among"),
             std::string::npos);
   const auto twice = parse_robot_poses("a.png 0 0 0 1 0 0 0\na.png 1 0 0 1 0 0 0\nb.png 1 0 0 1 0 0 0\n", "p.csv");
-  EXPECT_NE(error_of([&] { pair_images_with_poses(images, twice, "p.csv"); }).find("already has a pose on line 1"),
-            std::string::npos);
+  EXPECT_NE(error_of([&] { pair_images_with_poses(images, twice, "p.csv"); }).find("already has a pose on line 1"), std::string::npos);
   const auto missing = parse_robot_poses("a.png 0 0 0 1 0 0 0\nb.png 1 0 0 1 0 0 0\n", "p.csv");
   EXPECT_NE(error_of([&] { pair_images_with_poses(images, missing, "p.csv"); }).find("no pose for 'c.png'"), std::string::npos);
 }

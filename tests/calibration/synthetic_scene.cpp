@@ -39,8 +39,8 @@ Eigen::Vector2d undistort(const CameraIntrinsics& k, double u, double v) {
 
 }  // namespace
 
-GrayImage render_board_view(const TagBoard& board, const CameraIntrinsics& intrinsics,
-                            const Eigen::Isometry3d& X_CameraBoard, const RenderSettings& settings, std::uint32_t seed) {
+GrayImage render_board_view(const TagBoard& board, const CameraIntrinsics& intrinsics, const Eigen::Isometry3d& X_CameraBoard,
+                            const RenderSettings& settings, std::uint32_t seed) {
   const TagFamilyInfo info = tag_family_info(board.family);
   std::vector<TagBitmap> tags;
   Eigen::Vector2d plate_min = Eigen::Vector2d::Constant(1e9), plate_max = Eigen::Vector2d::Constant(-1e9);
@@ -62,8 +62,8 @@ GrayImage render_board_view(const TagBoard& board, const CameraIntrinsics& intri
 
   // Only pixels near the plate's image need ray casting.
   int col_min = intrinsics.width_px, col_max = -1, row_min = intrinsics.height_px, row_max = -1;
-  for (const Eigen::Vector2d& corner : {plate_min, Eigen::Vector2d(plate_max.x(), plate_min.y()), plate_max,
-                                       Eigen::Vector2d(plate_min.x(), plate_max.y())}) {
+  for (const Eigen::Vector2d& corner :
+       {plate_min, Eigen::Vector2d(plate_max.x(), plate_min.y()), plate_max, Eigen::Vector2d(plate_min.x(), plate_max.y())}) {
     const Eigen::Vector3d p_Camera = X_CameraBoard * Eigen::Vector3d(corner.x(), corner.y(), 0.0);
     const Eigen::Vector2d px = intrinsics.project_px(p_Camera);
     col_min = std::min(col_min, static_cast<int>(std::floor(px.x())) - 3);
@@ -138,8 +138,7 @@ CameraIntrinsics vga_camera() {
   return k;
 }
 
-HandEyeScene make_hand_eye_scene(int views, std::uint32_t seed, bool render, double max_yaw_deg,
-                                 const CameraIntrinsics& camera) {
+HandEyeScene make_hand_eye_scene(int views, std::uint32_t seed, bool render, double max_yaw_deg, const CameraIntrinsics& camera) {
   HandEyeScene scene;
   // The camera looks from the side and above at the working area, its y axis down.
   const Eigen::Vector3d p_BaseCamera(1.35, 0.55, 0.85);

@@ -20,16 +20,16 @@
 namespace dynzone::calibration::testing {
 
 struct RenderSettings {
-  int supersample = 4;            ///< Samples per pixel along each axis.
-  double blur_sigma_px = 0.8;     ///< Optics blur; 0 = none.
-  double noise_sigma_grey = 3.0;  ///< Sensor noise, grey levels; 0 = none.
+  int supersample = 4;                ///< Samples per pixel along each axis.
+  double blur_sigma_px = 0.8;         ///< Optics blur; 0 = none.
+  double noise_sigma_grey = 3.0;      ///< Sensor noise, grey levels; 0 = none.
   double plate_margin_modules = 1.0;  ///< White plate beyond the tags' own white borders.
-  std::uint8_t background = 90;   ///< Grey level outside the plate.
+  std::uint8_t background = 90;       ///< Grey level outside the plate.
 };
 
 /// The board seen from X_CameraBoard by a camera with `intrinsics`.
-GrayImage render_board_view(const TagBoard& board, const CameraIntrinsics& intrinsics,
-                            const Eigen::Isometry3d& X_CameraBoard, const RenderSettings& settings, std::uint32_t seed);
+GrayImage render_board_view(const TagBoard& board, const CameraIntrinsics& intrinsics, const Eigen::Isometry3d& X_CameraBoard,
+                            const RenderSettings& settings, std::uint32_t seed);
 
 /// A camera looking along +z of its frame: RealSense-like 1280x720 (fx = fy = 920 px) or 640x480 (615 px).
 CameraIntrinsics hd_camera();
@@ -38,13 +38,13 @@ CameraIntrinsics vga_camera();
 /// The hand-eye acceptance scene of issue 7: a fixed camera about 1 m from the working area of a
 /// 2x2 tag board (0.07 m tags, 0.014 m gaps) fixed to the flange, seen from `views` robot poses.
 struct HandEyeScene {
-  Eigen::Isometry3d X_BaseCamera;    ///< Ground truth.
-  Eigen::Isometry3d X_FlangeBoard;   ///< Ground truth.
+  Eigen::Isometry3d X_BaseCamera;   ///< Ground truth.
+  Eigen::Isometry3d X_FlangeBoard;  ///< Ground truth.
   TagBoard board;
   CameraIntrinsics camera;
   std::vector<Eigen::Isometry3d> X_CameraBoard;          ///< True board pose per view.
   std::vector<Eigen::Isometry3d> X_BaseFlange_measured;  ///< Robot poses with 0.1 mm / 0.02 deg noise.
-  std::vector<GrayImage> images;                          ///< Rendered views (RenderSettings defaults), if asked.
+  std::vector<GrayImage> images;                         ///< Rendered views (RenderSettings defaults), if asked.
 };
 /// Board poses face the camera at 0.9-1.1 m, tilted by up to ±35 deg (roll, pitch) and ±max_yaw_deg.
 HandEyeScene make_hand_eye_scene(int views, std::uint32_t seed, bool render, double max_yaw_deg = 30.0,

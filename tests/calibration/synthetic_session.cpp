@@ -28,8 +28,7 @@ std::vector<std::uint8_t> encode(const Message& m) {
 }
 
 // The board faces the camera: visible, 0.75..1.3 of the nominal distance, tilted < 50 deg.
-bool board_in_view(const CameraIntrinsics& camera, const TagBoard& board, const Eigen::Isometry3d& X_CameraBoard,
-                   double distance_m) {
+bool board_in_view(const CameraIntrinsics& camera, const TagBoard& board, const Eigen::Isometry3d& X_CameraBoard, double distance_m) {
   const double z = X_CameraBoard.translation().z();
   if (z < 0.75 * distance_m || z > 1.3 * distance_m) return false;
   const Eigen::Vector3d n = X_CameraBoard.linear().col(2);
@@ -164,7 +163,8 @@ SyntheticSession make_synthetic_session(const SessionSpec& spec) {
   std::int64_t status_index = 0;
   for (int k = 0; k < spec.poses; ++k) {
     const Eigen::Isometry3d X_CameraBoard = s.X_BaseCamera.inverse() * s.X_BaseFlange_true[static_cast<std::size_t>(k)] * s.X_FlangeBoard;
-    const GrayImage image = render_board_view(s.board, s.camera, X_CameraBoard, RenderSettings{}, spec.seed * 1000u + static_cast<std::uint32_t>(k));
+    const GrayImage image =
+        render_board_view(s.board, s.camera, X_CameraBoard, RenderSettings{}, spec.seed * 1000u + static_cast<std::uint32_t>(k));
     const robot::Vector7d offset = noise(spec.q_offset_noise_rad);
     const robot::Vector7d& qa = s.q_rest_rad[static_cast<std::size_t>(k)];
     const double rest_end_s = t_s + spec.rest_s;

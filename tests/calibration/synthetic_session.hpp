@@ -32,18 +32,18 @@ struct SessionSpec {
   int poses = 15;
   std::uint32_t seed = 1;
   CameraIntrinsics camera = hd_camera();
-  double camera_distance_m = 1.0;     ///< Camera to board at the nominal configuration.
+  double camera_distance_m = 1.0;  ///< Camera to board at the nominal configuration.
   std::string status_channel = "PANDA_STATUS";
   std::string image_channel = "CAMERA";
   double status_rate_hz = 1000.0;
-  double rest_s = 0.6;                ///< Each rest period.
-  double move_s = 0.4;                ///< Each motion between rests.
-  double image_period_s = 0.0;        ///< > 0: images every this long during rests; 0: one at the end of each rest.
-  bool image_while_moving = true;     ///< One image in the middle of each motion (must be skipped).
+  double rest_s = 0.6;             ///< Each rest period.
+  double move_s = 0.4;             ///< Each motion between rests.
+  double image_period_s = 0.0;     ///< > 0: images every this long during rests; 0: one at the end of each rest.
+  bool image_while_moving = true;  ///< One image in the middle of each motion (must be skipped).
   PixelFormat format = PixelFormat::kGray;
-  double q_offset_noise_rad = 1e-4;   ///< Per-rest offset of the reported q (repeatability, elasticity).
-  double q_noise_rad = 1e-5;          ///< White noise of every reported q.
-  double qd_noise_radps = 1e-3;       ///< White noise of every reported qd.
+  double q_offset_noise_rad = 1e-4;  ///< Per-rest offset of the reported q (repeatability, elasticity).
+  double q_noise_rad = 1e-5;         ///< White noise of every reported q.
+  double qd_noise_radps = 1e-3;      ///< White noise of every reported qd.
   std::int64_t start_utime_us = 1'765'000'000'000'000;
 };
 
@@ -61,7 +61,7 @@ struct SyntheticSession {
   CameraIntrinsics camera;
   std::vector<robot::Vector7d> q_rest_rad;           ///< True configurations, one per pose.
   std::vector<Eigen::Isometry3d> X_BaseFlange_true;  ///< Their flange poses.
-  std::vector<SessionEvent> events;                   ///< Time order.
+  std::vector<SessionEvent> events;                  ///< Time order.
 
   /// The events in the LCM log format.
   std::vector<std::uint8_t> log_bytes() const;

@@ -28,7 +28,8 @@ std::vector<ExpectedTag> read_expected(const std::string& path) {
   std::ifstream in(path);
   EXPECT_TRUE(in) << path;
   std::vector<ExpectedTag> tags;
-  const std::regex row(R"(^\s*(\d+),\s*\(([-\d.]+) ([-\d.]+)\),\s*\(([-\d.]+) ([-\d.]+)\),\s*\(([-\d.]+) ([-\d.]+)\),\s*\(([-\d.]+) ([-\d.]+)\))");
+  const std::regex row(
+      R"(^\s*(\d+),\s*\(([-\d.]+) ([-\d.]+)\),\s*\(([-\d.]+) ([-\d.]+)\),\s*\(([-\d.]+) ([-\d.]+)\),\s*\(([-\d.]+) ([-\d.]+)\))");
   std::string line;
   while (std::getline(in, line)) {
     std::smatch m;
@@ -95,8 +96,7 @@ TEST(TagDetector, CornersFollowOpenCvPixelConvention) {
     Eigen::Isometry3d X_CameraBoard = Eigen::Isometry3d::Identity();
     X_CameraBoard.linear() = testing::rpy_deg(3.0 * (trial % 4) - 4.0, 2.5 * (trial % 3) - 2.0, 7.0 * trial);
     X_CameraBoard.translation() = Eigen::Vector3d(0.013 * (trial % 5) - 0.03, 0.011 * (trial % 3) - 0.01, 0.45 + 0.01 * trial);
-    const std::vector<TagDetection> found =
-        detector.detect(testing::render_board_view(board, camera, X_CameraBoard, render, trial));
+    const std::vector<TagDetection> found = detector.detect(testing::render_board_view(board, camera, X_CameraBoard, render, trial));
     ASSERT_EQ(found.size(), 1u) << "trial " << trial;
     const auto truth = board.corners_Board(0);
     for (int k = 0; k < 4; ++k) {
@@ -123,8 +123,7 @@ TEST(TagDetector, OtherFamiliesByName) {
     TagDetectorParams params;
     params.family = family;
     params.max_hamming = 0;  // tag16h5 (minimum distance 5) decodes false positives with 2 corrected bits.
-    const std::vector<TagDetection> found =
-        TagDetector(params).detect(testing::render_board_view(board, camera, X_CameraBoard, {}, 1));
+    const std::vector<TagDetection> found = TagDetector(params).detect(testing::render_board_view(board, camera, X_CameraBoard, {}, 1));
     ASSERT_EQ(found.size(), 1u) << family;
     EXPECT_EQ(found[0].id, 3) << family;
     EXPECT_EQ(found[0].family, family);

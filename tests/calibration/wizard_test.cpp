@@ -45,8 +45,8 @@ std::string pose_line(const Eigen::Isometry3d& X) {
   const Eigen::Quaterniond q(X.linear());
   std::ostringstream out;
   out.precision(12);
-  out << X.translation().x() << " " << X.translation().y() << " " << X.translation().z() << " " << q.w() << " " << q.x()
-      << " " << q.y() << " " << q.z();
+  out << X.translation().x() << " " << X.translation().y() << " " << X.translation().z() << " " << q.w() << " " << q.x() << " " << q.y()
+      << " " << q.z();
   return out.str();
 }
 
@@ -93,10 +93,10 @@ TEST(Wizard, InteractiveHandEyeSession) {
   std::ostringstream out;
   const CameraCalibration cal = run_wizard(WizardConfig{}, in, out);
   const std::string log = out.str();
-  for (const char* expected : {"Step 1/4", "error: method '3' is unknown", "error: image '", "nope.png' does not exist",
-                               "4 of 4 board tags", "diversity: 2 views", "rotate about the flange axis",
-                               "enough views for a good solution; add more or type 'done'", "daniilidis",
-                               "spread of the five methods", "expected position error", "adds the", "larger zones"}) {
+  for (const char* expected :
+       {"Step 1/4", "error: method '3' is unknown", "error: image '", "nope.png' does not exist", "4 of 4 board tags", "diversity: 2 views",
+        "rotate about the flange axis", "enough views for a good solution; add more or type 'done'", "daniilidis",
+        "spread of the five methods", "expected position error", "adds the", "larger zones"}) {
     EXPECT_NE(log.find(expected), std::string::npos) << "missing '" << expected << "' in:\n" << log;
   }
   const auto e = pose_error(cal.X_BaseCamera, f.scene.X_BaseCamera);

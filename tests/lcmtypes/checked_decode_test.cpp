@@ -37,8 +37,8 @@ TEST(Fingerprints, DrakePandaTypesAreWireIdenticalToTheDriver) {
   EXPECT_EQ(hash_of(drake::lcmt_panda_command::getHash()), 0xe68df777004d59d0ull);
   drake::lcmt_panda_status s{};
   s.num_joints = 7;
-  for (auto* v : {&s.joint_position, &s.joint_position_desired, &s.joint_velocity, &s.joint_velocity_desired,
-                  &s.joint_acceleration_desired, &s.joint_torque, &s.joint_torque_desired, &s.joint_torque_external})
+  for (auto* v : {&s.joint_position, &s.joint_position_desired, &s.joint_velocity, &s.joint_velocity_desired, &s.joint_acceleration_desired,
+                  &s.joint_torque, &s.joint_torque_desired, &s.joint_torque_external})
     v->assign(7, 0.0);
   EXPECT_EQ(s.getEncodedSize(), 486);  // [drake-lcmtypes]
 }
@@ -74,9 +74,9 @@ TEST(Fingerprints, ImageHasLibbotsLayout) {
   // Hand-built wire bytes: fingerprint, utime, width, height, row_stride, pixelformat, size,
   // data, nmetadata, key (length incl. NUL, bytes), n, value; all big-endian.
   const std::vector<std::uint8_t> expected = {
-      0x14, 0x73, 0x9f, 0xfe, 0x13, 0xd5, 0xf5, 0xf0, 1, 2, 3, 4, 5, 6, 7, 8, 0, 0, 0, 2, 0, 0, 0, 1, 0, 0, 0, 2,
-      0x59, 0x45, 0x52, 0x47,  // 1497715271 = 'GREY' as a big-endian int
-      0, 0, 0, 2, 0xAA, 0xBB, 0, 0, 0, 1, 0, 0, 0, 2, 'k', 0, 0, 0, 0, 1, 0xCC};
+      0x14, 0x73, 0x9f, 0xfe, 0x13, 0xd5, 0xf5, 0xf0, 1,    2,    3,    4, 5, 6, 7,   8, 0, 0, 0, 2, 0,
+      0,    0,    1,    0,    0,    0,    2,    0x59, 0x45, 0x52, 0x47,  // 1497715271 = 'GREY' as a big-endian int
+      0,    0,    0,    2,    0xAA, 0xBB, 0,    0,    0,    1,    0,    0, 0, 2, 'k', 0, 0, 0, 0, 1, 0xCC};
   EXPECT_EQ(encode(im), expected);
   bot_core::image_t back;
   EXPECT_EQ(decode_checked(expected, back), "");
@@ -112,8 +112,8 @@ drake::lcmt_panda_status panda_status() {
   drake::lcmt_panda_status s{};
   s.utime = 5;
   s.num_joints = 7;
-  for (auto* v : {&s.joint_position, &s.joint_position_desired, &s.joint_velocity, &s.joint_velocity_desired,
-                  &s.joint_acceleration_desired, &s.joint_torque, &s.joint_torque_desired, &s.joint_torque_external})
+  for (auto* v : {&s.joint_position, &s.joint_position_desired, &s.joint_velocity, &s.joint_velocity_desired, &s.joint_acceleration_desired,
+                  &s.joint_torque, &s.joint_torque_desired, &s.joint_torque_external})
     v->assign(7, 0.25);
   s.robot_mode = drake::lcmt_panda_status::kMove;
   return s;
@@ -250,8 +250,7 @@ TEST(CheckedDecode, LyingLengthsAreRejectedBeforeAnyAllocation) {
 TEST(CheckedDecode, WrongFingerprintNamesBothTypes) {
   const std::vector<std::uint8_t> b = encode(panda_command());
   hrc::human_skeleton_list_t m;
-  EXPECT_EQ(decode_checked(b, m),
-            "hrc.human_skeleton_list_t: fingerprint 0xe68df777004d59d0 is not this type's 0xaf61e9ee02912a72");
+  EXPECT_EQ(decode_checked(b, m), "hrc.human_skeleton_list_t: fingerprint 0xe68df777004d59d0 is not this type's 0xaf61e9ee02912a72");
 }
 
 TEST(CheckedDecode, ReusedMessageForgetsOldArrays) {
@@ -275,8 +274,8 @@ TEST(CheckedDecode, RandomBytesNeverCrash) {
   // 20,000 seeded random mutations of valid messages: each either decodes and re-encodes to the
   // same bytes, or is rejected with a reason.
   std::mt19937 rng(7);
-  const std::vector<std::vector<std::uint8_t>> seeds = {encode(skeleton_list(2)), encode(panda_status()),
-                                                        encode(image()), encode(metrics())};
+  const std::vector<std::vector<std::uint8_t>> seeds = {encode(skeleton_list(2)), encode(panda_status()), encode(image()),
+                                                        encode(metrics())};
   int decoded = 0;
   for (int i = 0; i < 20000; ++i) {
     std::vector<std::uint8_t> b = seeds[static_cast<std::size_t>(i) % seeds.size()];

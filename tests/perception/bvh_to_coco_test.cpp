@@ -24,13 +24,18 @@ Eigen::Vector3d mid_hip(const Skeleton& s) { return 0.5 * (s.at(Coco18::kRightHi
 TEST(BvhToCoco, BoneLengthsStayWithinAMillimetreAtTheCameraRate) {
   // Pairs that one rigid BVH bone (or the head's frame) links. Neck-shoulder and nose-neck are
   // not rigid: the collar, lower-neck and head joints turn between them.
-  const std::pair<Coco18, Coco18> bones[] = {
-      {Coco18::kRightShoulder, Coco18::kRightElbow}, {Coco18::kRightElbow, Coco18::kRightWrist},
-      {Coco18::kLeftShoulder, Coco18::kLeftElbow},  {Coco18::kLeftElbow, Coco18::kLeftWrist},
-      {Coco18::kRightHip, Coco18::kRightKnee},      {Coco18::kRightKnee, Coco18::kRightAnkle},
-      {Coco18::kLeftHip, Coco18::kLeftKnee},        {Coco18::kLeftKnee, Coco18::kLeftAnkle},
-      {Coco18::kRightHip, Coco18::kLeftHip},        {Coco18::kRightEar, Coco18::kLeftEar},
-      {Coco18::kNose, Coco18::kRightEar},           {Coco18::kRightEye, Coco18::kLeftEye}};
+  const std::pair<Coco18, Coco18> bones[] = {{Coco18::kRightShoulder, Coco18::kRightElbow},
+                                             {Coco18::kRightElbow, Coco18::kRightWrist},
+                                             {Coco18::kLeftShoulder, Coco18::kLeftElbow},
+                                             {Coco18::kLeftElbow, Coco18::kLeftWrist},
+                                             {Coco18::kRightHip, Coco18::kRightKnee},
+                                             {Coco18::kRightKnee, Coco18::kRightAnkle},
+                                             {Coco18::kLeftHip, Coco18::kLeftKnee},
+                                             {Coco18::kLeftKnee, Coco18::kLeftAnkle},
+                                             {Coco18::kRightHip, Coco18::kLeftHip},
+                                             {Coco18::kRightEar, Coco18::kLeftEar},
+                                             {Coco18::kNose, Coco18::kRightEar},
+                                             {Coco18::kRightEye, Coco18::kLeftEye}};
   for (const char* name : {"scaled_131_01.bvh", "scaled_131_02.bvh", "scaled_131_03.bvh"}) {
     const std::vector<SkeletonList> lists = bvh_to_skeletons(load_trimmed(name), {});
     for (const auto& [a, b] : bones) {

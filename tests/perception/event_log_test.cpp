@@ -68,8 +68,8 @@ TEST(EventLog, ByteLayoutIsTheLcmFormat) {
   std::vector<std::uint8_t> out;
   const std::vector<std::uint8_t> data = {0xDE, 0xAD};
   append_log_event(out, 3, 0x0102030405060708, "AB", data);
-  const std::vector<std::uint8_t> expected = {0xED, 0xA1, 0xDA, 0x01, 0, 0, 0, 0, 0, 0, 0, 3, 1, 2, 3, 4, 5, 6, 7, 8,
-                                              0,    0,    0,    2,    0, 0, 0, 2, 'A', 'B', 0xDE, 0xAD};
+  const std::vector<std::uint8_t> expected = {0xED, 0xA1, 0xDA, 0x01, 0, 0, 0, 0, 0, 0, 0, 3, 1,   2,   3,    4,
+                                              5,    6,    7,    8,    0, 0, 0, 2, 0, 0, 0, 2, 'A', 'B', 0xDE, 0xAD};
   EXPECT_EQ(out, expected);
   LogReadStats st;
   const std::vector<Event> back = read_all(out, &st);
@@ -121,8 +121,8 @@ TEST(EventLog, LcmLogplayerPlaysWhatWeWrite) {
   TempDir dir;
   const std::vector<Event> events = sample_events(120);
   write_log(dir / "ours.log", events);
-  const std::string cmd = std::string(LCM_LOGPLAYER) + " -s 1000 -l 'file://" + (dir / "played.log") + "?mode=w' '" +
-                          (dir / "ours.log") + "' > /dev/null 2>&1";
+  const std::string cmd =
+      std::string(LCM_LOGPLAYER) + " -s 1000 -l 'file://" + (dir / "played.log") + "?mode=w' '" + (dir / "ours.log") + "' > /dev/null 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   LogReadStats st;
   expect_same_messages(read_all(read_file_bytes(dir / "played.log"), &st), events);
@@ -140,8 +140,8 @@ TEST(EventLog, WeReadWhatLcmLoggerRecords) {
     with_sentinel.push_back({events.back().timestamp_us + 500'000, "SENTINEL", {1, 2, 3}});
     return with_sentinel;
   }());
-  const std::string cmd = std::string(LCM_LOGGER) + " -q -f --lcm-url='file://" + (dir / "source.log") +
-                          "?speed=50' '" + (dir / "recorded.log") + "' > /dev/null 2>&1";
+  const std::string cmd = std::string(LCM_LOGGER) + " -q -f --lcm-url='file://" + (dir / "source.log") + "?speed=50' '" +
+                          (dir / "recorded.log") + "' > /dev/null 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   LogReadStats st;
   std::vector<Event> got = read_all(read_file_bytes(dir / "recorded.log"), &st);

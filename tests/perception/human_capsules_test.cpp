@@ -24,9 +24,7 @@ std::vector<SkeletonList> walk() {
   return bvh_to_skeletons(bvh, p);
 }
 
-double distance_to_axis(const Eigen::Vector3d& p, const Capsule& c) {
-  return safety::closest_point_on_segment(p, c.axis).distance_m;
-}
+double distance_to_axis(const Eigen::Vector3d& p, const Capsule& c) { return safety::closest_point_on_segment(p, c.axis).distance_m; }
 
 bool contains(const Capsule& outer, const Capsule& inner) {
   return distance_to_axis(inner.axis.a_m, outer) + inner.radius_m <= outer.radius_m + 1e-12 &&
@@ -35,19 +33,23 @@ bool contains(const Capsule& outer, const Capsule& inner) {
 
 TEST(HumanCapsules, RealWalkKeypointsAreInsideTheirCapsules) {
   const HumanBodyParams params;
-  const std::pair<Coco18, HumanPart> inside[] = {
-      {Coco18::kNeck, HumanPart::kChest},          {Coco18::kRightShoulder, HumanPart::kChest},
-      {Coco18::kLeftShoulder, HumanPart::kChest},  {Coco18::kRightHip, HumanPart::kChest},
-      {Coco18::kLeftHip, HumanPart::kChest},       {Coco18::kNose, HumanPart::kHead},
-      {Coco18::kRightEye, HumanPart::kHead},       {Coco18::kLeftEar, HumanPart::kHead},
-      {Coco18::kRightElbow, HumanPart::kRightUpperArm}, {Coco18::kRightWrist, HumanPart::kRightForearm},
-      {Coco18::kLeftElbow, HumanPart::kLeftUpperArm},   {Coco18::kLeftWrist, HumanPart::kLeftForearm}};
+  const std::pair<Coco18, HumanPart> inside[] = {{Coco18::kNeck, HumanPart::kChest},
+                                                 {Coco18::kRightShoulder, HumanPart::kChest},
+                                                 {Coco18::kLeftShoulder, HumanPart::kChest},
+                                                 {Coco18::kRightHip, HumanPart::kChest},
+                                                 {Coco18::kLeftHip, HumanPart::kChest},
+                                                 {Coco18::kNose, HumanPart::kHead},
+                                                 {Coco18::kRightEye, HumanPart::kHead},
+                                                 {Coco18::kLeftEar, HumanPart::kHead},
+                                                 {Coco18::kRightElbow, HumanPart::kRightUpperArm},
+                                                 {Coco18::kRightWrist, HumanPart::kRightForearm},
+                                                 {Coco18::kLeftElbow, HumanPart::kLeftUpperArm},
+                                                 {Coco18::kLeftWrist, HumanPart::kLeftForearm}};
   for (const SkeletonList& l : walk()) {
     HumanCapsules h;
     ASSERT_TRUE(human_capsules_from_skeleton(l.bodies[0], params, h));
     for (const CapsuleQuality q : h.quality) EXPECT_EQ(q, CapsuleQuality::kMeasured);
-    for (const auto& [k, part] : inside)
-      EXPECT_LE(distance_to_axis(l.bodies[0].at(k), h[part]), h[part].radius_m) << coco18_name(index(k));
+    for (const auto& [k, part] : inside) EXPECT_LE(distance_to_axis(l.bodies[0].at(k), h[part]), h[part].radius_m) << coco18_name(index(k));
     // The forearm capsule reaches the 95th-percentile fingertip: 0.51 m from the elbow.
     const Capsule& f = h[HumanPart::kRightForearm];
     EXPECT_NEAR((f.axis.b_m - f.axis.a_m).norm() + f.radius_m, 0.51, 1e-9);
@@ -58,13 +60,24 @@ TEST(HumanCapsules, RealWalkKeypointsAreInsideTheirCapsules) {
 TEST(HumanCapsules, EveryMissingKeypointGivesAnEnclosingCapsule) {
   const HumanBodyParams params;
   using K = Coco18;
-  const std::vector<std::vector<K>> losses = {
-      {K::kNeck}, {K::kRightShoulder}, {K::kLeftShoulder}, {K::kRightElbow}, {K::kLeftElbow}, {K::kRightWrist},
-      {K::kLeftWrist}, {K::kRightHip}, {K::kLeftHip}, {K::kRightEar}, {K::kLeftEar},
-      {K::kRightHip, K::kLeftHip}, {K::kNeck, K::kRightShoulder}, {K::kNeck, K::kRightShoulder, K::kRightElbow},
-      {K::kRightElbow, K::kRightWrist}, {K::kRightEar, K::kLeftEar},
-      {K::kRightEar, K::kLeftEar, K::kRightEye, K::kLeftEye, K::kNose},
-      {K::kNeck, K::kRightEar, K::kLeftEar, K::kRightEye, K::kLeftEye, K::kNose}};
+  const std::vector<std::vector<K>> losses = {{K::kNeck},
+                                              {K::kRightShoulder},
+                                              {K::kLeftShoulder},
+                                              {K::kRightElbow},
+                                              {K::kLeftElbow},
+                                              {K::kRightWrist},
+                                              {K::kLeftWrist},
+                                              {K::kRightHip},
+                                              {K::kLeftHip},
+                                              {K::kRightEar},
+                                              {K::kLeftEar},
+                                              {K::kRightHip, K::kLeftHip},
+                                              {K::kNeck, K::kRightShoulder},
+                                              {K::kNeck, K::kRightShoulder, K::kRightElbow},
+                                              {K::kRightElbow, K::kRightWrist},
+                                              {K::kRightEar, K::kLeftEar},
+                                              {K::kRightEar, K::kLeftEar, K::kRightEye, K::kLeftEye, K::kNose},
+                                              {K::kNeck, K::kRightEar, K::kLeftEar, K::kRightEye, K::kLeftEye, K::kNose}};
   const std::vector<SkeletonList> lists = walk();
   int checked = 0;
   for (std::size_t i = 0; i < lists.size(); i += 3) {
@@ -75,8 +88,10 @@ TEST(HumanCapsules, EveryMissingKeypointGivesAnEnclosingCapsule) {
       for (const bool by_confidence : {true, false}) {
         Skeleton s = full;
         for (const K k : loss) {
-          if (by_confidence) s.confidence[static_cast<std::size_t>(index(k))] = 0.29;  // below min_confidence
-          else s.p_m[static_cast<std::size_t>(index(k))].setConstant(NAN);
+          if (by_confidence)
+            s.confidence[static_cast<std::size_t>(index(k))] = 0.29;  // below min_confidence
+          else
+            s.p_m[static_cast<std::size_t>(index(k))].setConstant(NAN);
         }
         HumanCapsules h;
         ASSERT_TRUE(human_capsules_from_skeleton(s, params, h));

@@ -155,8 +155,8 @@ TEST(LcmDatagram, TheRecordCommandSurvivesMalformedDatagrams) {
   const std::string url = multicast_url(7693);
   if (url.empty()) GTEST_SKIP() << "no UDP multicast on loopback on this host";
   TempDir dir("dynzone_lcm_datagram_cli");
-  const pid_t recorder =
-      test::spawn_process({test::dynzone_binary(), "record", "--out", dir / "rec.lcmlog", "--lcm-url", url}, dir / "rec.out", dir / "rec.err");
+  const pid_t recorder = test::spawn_process({test::dynzone_binary(), "record", "--out", dir / "rec.lcmlog", "--lcm-url", url},
+                                             dir / "rec.out", dir / "rec.err");
   ASSERT_GT(recorder, 0);
   ASSERT_TRUE(test::wait_for_text(dir / "rec.out", "recording")) << read_text(dir / "rec.err");
   send_mixed_traffic(7693);
@@ -175,9 +175,9 @@ TEST(LcmDatagram, TheLiveCommandSurvivesMalformedDatagrams) {
   const std::string url = multicast_url(7695);
   if (url.empty()) GTEST_SKIP() << "no UDP multicast on loopback on this host";
   TempDir dir("dynzone_lcm_datagram_live");
-  const pid_t live = test::spawn_process({test::dynzone_binary(), "live", "--lcm-url", url, "--telemetry", "off", "--duration", "2.5", "--out",
-                                          dir / "out", "--no-plots"},
-                                         dir / "live.out", dir / "live.err");
+  const pid_t live = test::spawn_process(
+      {test::dynzone_binary(), "live", "--lcm-url", url, "--telemetry", "off", "--duration", "2.5", "--out", dir / "out", "--no-plots"},
+      dir / "live.out", dir / "live.err");
   ASSERT_GT(live, 0);
   ASSERT_TRUE(test::wait_for_text(dir / "live.out", "Ctrl-C ends")) << read_text(dir / "live.err");
   send_mixed_traffic(7695);
@@ -203,7 +203,8 @@ TEST(LcmDatagram, ABadChannelExpressionIsAnErrorNamingIt) {
   params.channels = "HUMAN_SKELETONS|PANDA_STATUS|(?i)panda_.*";
   EXPECT_NO_THROW(params.validate());
   TempDir dir("dynzone_lcm_datagram_regex");
-  const test::CliResult r = test::run_cli({"record", "--channels", "(", "--out", dir / "x.lcmlog", "--lcm-url", "udpm://239.255.76.67:7694?ttl=0"});
+  const test::CliResult r =
+      test::run_cli({"record", "--channels", "(", "--out", dir / "x.lcmlog", "--lcm-url", "udpm://239.255.76.67:7694?ttl=0"});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("dynzone: error: recorder: channels = '('"), std::string::npos) << r.err;
 }

@@ -21,7 +21,7 @@ using safety::HumanInput;
 std::vector<Capsule> person_at(double x, double y) {
   const Eigen::Vector3d c(x, y, 0.0);
   auto cap = [&](Eigen::Vector3d a, Eigen::Vector3d b, double r) { return Capsule{{c + a, c + b}, r}; };
-  return {cap({0, 0, 0.95}, {0, 0, 1.5}, 0.255),       cap({0, 0, 1.6}, {0, 0, 1.65}, 0.1),
+  return {cap({0, 0, 0.95}, {0, 0, 1.5}, 0.255),        cap({0, 0, 1.6}, {0, 0, 1.65}, 0.1),
           cap({0, -0.2, 1.45}, {0.1, -0.3, 1.2}, 0.06), cap({0.1, -0.3, 1.2}, {0.3, -0.3, 1.1}, 0.06),
           cap({0, 0.2, 1.45}, {0.1, 0.3, 1.2}, 0.06),   cap({0.1, 0.3, 1.2}, {0.3, 0.3, 1.1}, 0.06)};
 }
@@ -40,14 +40,14 @@ PersonTracker tracker() { return PersonTracker(PersonTrackerParams{}); }
 TEST(PersonTracker, APersonNotReportedIsKeptAndGrowsAtVh) {
   PersonTracker t = tracker();
   t.update(people({{0.8, 0.0}}), 0.0, 0.03);
-  t.update({}, 0.1, 0.13);   // an empty list 0.1 s later
+  t.update({}, 0.1, 0.13);  // an empty list 0.1 s later
   HumanInput in;
   t.observe(0.2, in);
   ASSERT_TRUE(in.known);
   EXPECT_EQ(in.fault, HumanFault::kNone);
   ASSERT_EQ(in.capsules.count, 6);
-  EXPECT_NEAR(in.capsules.capsules[0].radius_m, 0.255 + 1.6 * 0.1, 1e-12);   // grown to the newest capture
-  EXPECT_NEAR(in.age_s, 0.2 - 0.1, 1e-12);                                     // the supervisor adds v_h × age
+  EXPECT_NEAR(in.capsules.capsules[0].radius_m, 0.255 + 1.6 * 0.1, 1e-12);  // grown to the newest capture
+  EXPECT_NEAR(in.age_s, 0.2 - 0.1, 1e-12);                                  // the supervisor adds v_h × age
   EXPECT_NEAR(in.gap_s, 0.2 - 0.13, 1e-12);
   EXPECT_EQ(t.summary().unseen, 1);
   // Seen again nearby: the same track, not grown.
@@ -61,7 +61,7 @@ TEST(PersonTracker, APersonNotReportedIsKeptAndGrowsAtVh) {
 TEST(PersonTracker, IdentityIsPositionNotListOrder) {
   PersonTracker t = tracker();
   t.update(people({{1.0, 0.0}, {-1.0, 0.5}}), 0.0, 0.0);
-  t.update(people({{-1.02, 0.5}, {1.03, 0.0}}), 0.033, 0.033);   // listed the other way round
+  t.update(people({{-1.02, 0.5}, {1.03, 0.0}}), 0.033, 0.033);  // listed the other way round
   EXPECT_EQ(t.summary().tracked, 2);
   EXPECT_EQ(t.summary().unseen, 0);
   // Two people crossing at 1.8 m/s 0.6 m apart stay two.
@@ -109,7 +109,7 @@ TEST(PersonTracker, FaultsStopAndDoNotRefresh) {
   t.update(people({{1.0, 0.0}}), 0.05, 0.04);
   t.observe(0.05, in);
   EXPECT_EQ(in.fault, HumanFault::kBadTimestamp);
-  EXPECT_NEAR(in.age_s, 0.05, 1e-12);   // from the last good list
+  EXPECT_NEAR(in.age_s, 0.05, 1e-12);  // from the last good list
   EXPECT_NEAR(in.gap_s, 0.01, 1e-12);
   t.update(people({{1.0, 0.0}}), 0.06, 0.07);
   t.observe(0.07, in);

@@ -27,8 +27,8 @@ using test::run_cli;
 class SessionCli : public testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("dynzone_session_cli_" + std::to_string(::getpid()) + "_" +
-                                        testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("dynzone_session_cli_" + std::to_string(::getpid()) + "_" + testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -40,8 +40,8 @@ const std::string kWalk = std::string(DYNZONE_THIRD_PARTY_DIR) + "/mocap/cmu-131
 
 TEST_F(SessionCli, FromBvhWritesASessionThatInfoReads) {
   const std::string out = path("walk.lcmlog");
-  Result r = run_cli({"session", "from-bvh", kWalk, "--place", "2.5,0.3,3.14159265", "--rate", "30", "--latency-ms", "50",
-                      "--noise-m", "0.005", "--out", out});
+  Result r = run_cli({"session", "from-bvh", kWalk, "--place", "2.5,0.3,3.14159265", "--rate", "30", "--latency-ms", "50", "--noise-m",
+                      "0.005", "--out", out});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("31 joints + 7 End Sites, 1248 frames at 120 Hz (10.391 s)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("1 trailing duplicate frame trimmed"), std::string::npos) << r.out;
@@ -97,9 +97,7 @@ TEST_F(SessionCli, BadBvhNamesFileAndLine) {
   std::ofstream(bvh) << text;
   const Result r = run_cli({"session", "from-bvh", bvh, "--out", path("x.lcmlog")});
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("short.bvh:1435: 'Frames: 1249' (line 186) but the motion data ends after 1248 frames"),
-            std::string::npos)
-      << r.err;
+  EXPECT_NE(r.err.find("short.bvh:1435: 'Frames: 1249' (line 186) but the motion data ends after 1248 frames"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(path("x.lcmlog")));
 }
 
@@ -107,7 +105,7 @@ TEST_F(SessionCli, InfoReportsACorruptLog) {
   const std::string out = path("walk.lcmlog");
   ASSERT_EQ(run_cli({"session", "from-bvh", kWalk, "--out", out}).code, 0);
   std::vector<std::uint8_t> bytes = perception::read_file_bytes(out);
-  bytes[0] = 0;              // bad sync word on the first event
+  bytes[0] = 0;                    // bad sync word on the first event
   bytes.resize(bytes.size() - 7);  // and a truncated last event
   const std::string bad = path("bad.lcmlog");
   std::ofstream(bad, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
@@ -116,8 +114,7 @@ TEST_F(SessionCli, InfoReportsACorruptLog) {
   EXPECT_NE(r.out.find("310 valid lists"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("1 corrupt regions"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("truncated at the end"), std::string::npos) << r.out;
-  EXPECT_NE(r.err.find("bad.lcmlog: the session has problems; first: bad sync word 0x00a1da01 at byte 0"), std::string::npos)
-      << r.err;
+  EXPECT_NE(r.err.find("bad.lcmlog: the session has problems; first: bad sync word 0x00a1da01 at byte 0"), std::string::npos) << r.err;
 }
 
 // Issue #15: from-bvh wrote sessions its own checker rejects (keypoints at +-inf with confidence 1),
@@ -136,7 +133,9 @@ TEST_F(SessionCli, FromBvhRefusesImplausibleInputAndLeavesNothing) {
     std::string fragment;
   };
   const std::vector<Case> cases = {
-      {edited("OFFSET 0.070429 -0.092715 0.040477", "OFFSET 1e300 -0.092715 0.040477"), {}, ".bvh:12: OFFSET of 'LeftHip' (1e+300 -0.092715 0.040477) is longer than the plausible 10000 units"},
+      {edited("OFFSET 0.070429 -0.092715 0.040477", "OFFSET 1e300 -0.092715 0.040477"),
+       {},
+       ".bvh:12: OFFSET of 'LeftHip' (1e+300 -0.092715 0.040477) is longer than the plausible 10000 units"},
       {edited("0.271524 0.965040", "1e300 0.965040"), {}, ".bvh:188: value 1 of frame 1 '1e300' exceeds the plausible 1000000"},
       {edited("Frame Time: 0.008333", "Frame Time: 1e300"), {}, ".bvh:187: Frame Time: 1e+300 s must lie in (0, 1] s"},
       {edited("Frame Time: 0.008333", "Frame Time: 1000"), {}, ".bvh:187: Frame Time: 1000 s must lie in (0, 1] s"},
@@ -175,7 +174,8 @@ TEST_F(SessionCli, InfoRefusesWhatReplayRefuses) {
   const auto write_log = [&](const std::string& name, const std::vector<std::int64_t>& times, const std::string& channel) {
     std::vector<std::uint8_t> log;
     for (std::size_t i = 0; i < times.size(); ++i)
-      perception::append_log_event(log, static_cast<std::int64_t>(i), times[i], channel, one_list(1'000'000 + static_cast<std::int64_t>(i)));
+      perception::append_log_event(log, static_cast<std::int64_t>(i), times[i], channel,
+                                   one_list(1'000'000 + static_cast<std::int64_t>(i)));
     std::ofstream(path(name), std::ios::binary).write(reinterpret_cast<const char*>(log.data()), static_cast<std::streamsize>(log.size()));
     return path(name);
   };
@@ -186,7 +186,8 @@ TEST_F(SessionCli, InfoRefusesWhatReplayRefuses) {
     std::string fragment;
   } cases[] = {
       {write_log("back.lcmlog", {1'000'000, 2'000'000, 1'500'000}, "HUMAN_SKELETONS"), "skeleton list 2: log time goes back by 0.500000 s"},
-      {write_log("min.lcmlog", {INT64_MIN, 1'000'000}, "HUMAN_SKELETONS"), "skeleton list 0 has log time -9223372036854775808 us, outside [0, "},
+      {write_log("min.lcmlog", {INT64_MIN, 1'000'000}, "HUMAN_SKELETONS"),
+       "skeleton list 0 has log time -9223372036854775808 us, outside [0, "},
       {write_log("empty.lcmlog", {}, "HUMAN_SKELETONS"), "no valid skeleton list on channel HUMAN_SKELETONS (the file is empty)"},
       {write_log("other.lcmlog", {1'000'000}, "OTHER"), "no valid skeleton list on channel HUMAN_SKELETONS"},
   };
@@ -220,11 +221,10 @@ TEST_F(SessionCli, ShippedSessionsAreReproducible) {
   const std::vector<std::vector<std::string>> commands = {
       {"scaled_131_01.bvh", "3.0,0.9,3.14159265", "walk_131_01.lcmlog"},
       {"scaled_131_02.bvh", "2.5,0.7,3.14159265", "walk_131_02.lcmlog"},
-      {"scaled_131_01.bvh", "3.0,0.9,3.14159265", "walk_131_01_tracker.lcmlog", "--latency-ms", "60", "--noise-m", "0.01",
-       "--seed", "1"}};
+      {"scaled_131_01.bvh", "3.0,0.9,3.14159265", "walk_131_01_tracker.lcmlog", "--latency-ms", "60", "--noise-m", "0.01", "--seed", "1"}};
   for (const auto& c : commands) {
-    std::vector<std::string> args = {"session", "from-bvh", data + "/third_party/mocap/cmu-131/" + c[0], "--place", c[1], "--out",
-                                     path(c[2])};
+    std::vector<std::string> args = {"session", "from-bvh", data + "/third_party/mocap/cmu-131/" + c[0], "--place", c[1],
+                                     "--out",   path(c[2])};
     args.insert(args.end(), c.begin() + 3, c.end());
     ASSERT_EQ(run_cli(args).code, 0) << c[2];
     EXPECT_EQ(perception::read_file_bytes(path(c[2])), perception::read_file_bytes(data + "/sessions/" + c[2])) << c[2];

@@ -34,30 +34,30 @@ TEST(SkeletonSession, BadMessagesAreSkippedAndCounted) {
     append_log_event(log, n++, t_us, channel, data);
   };
   add(1000, "HUMAN_SKELETONS", encode_skeleton_list(person(1000, 2.0)));
-  add(1500, "ROBOT_STATE", {1, 2, 3});                                     // other channel
+  add(1500, "ROBOT_STATE", {1, 2, 3});  // other channel
   drake::lcmt_panda_status status{};
   std::vector<std::uint8_t> status_bytes(static_cast<std::size_t>(status.getEncodedSize()));
   status.encode(status_bytes.data(), 0, static_cast<int>(status_bytes.size()));
-  add(2000, "HUMAN_SKELETONS", status_bytes);                              // known type, wrong channel
+  add(2000, "HUMAN_SKELETONS", status_bytes);                                         // known type, wrong channel
   add(2500, "HUMAN_SKELETONS", {0x01, 0x23, 0x45, 0x67, 0x89, 0xab, 0xcd, 0xef, 0});  // unknown fingerprint
   std::vector<std::uint8_t> cut = encode_skeleton_list(person(3000, 1.9));
   cut.resize(cut.size() - 10);
-  add(3000, "HUMAN_SKELETONS", cut);                                       // truncated message
+  add(3000, "HUMAN_SKELETONS", cut);  // truncated message
   SkeletonList nan = person(3500, 1.8);
   nan.bodies[0].p_m[4].x() = NAN;
-  add(3500, "HUMAN_SKELETONS", encode_skeleton_list(nan));                 // NaN keypoint
+  add(3500, "HUMAN_SKELETONS", encode_skeleton_list(nan));  // NaN keypoint
   SkeletonList far = person(4000, 25.0);
-  add(4000, "HUMAN_SKELETONS", encode_skeleton_list(far));                 // > 20 m
+  add(4000, "HUMAN_SKELETONS", encode_skeleton_list(far));  // > 20 m
   SkeletonList crowd = person(4500, 1.7);
   crowd.bodies.resize(11, crowd.bodies[0]);
-  add(4500, "HUMAN_SKELETONS", encode_skeleton_list(crowd));               // too many bodies
+  add(4500, "HUMAN_SKELETONS", encode_skeleton_list(crowd));  // too many bodies
   const std::size_t corrupt_at = log.size();
   add(5000, "HUMAN_SKELETONS", encode_skeleton_list(person(5000, 1.6)));
-  log[corrupt_at] = 0;                                                     // bad sync word
+  log[corrupt_at] = 0;  // bad sync word
   add(5500, "HUMAN_SKELETONS", encode_skeleton_list(person(5500, 1.5)));
   const std::vector<std::uint8_t> last = encode_skeleton_list(person(6000, 1.4));
   add(6000, "HUMAN_SKELETONS", last);
-  log.resize(log.size() - 5);                                              // truncated tail
+  log.resize(log.size() - 5);  // truncated tail
 
   const SkeletonSession s = load_skeleton_session(log, "HUMAN_SKELETONS", SkeletonLimits{});
   ASSERT_EQ(s.skeletons.size(), 2u);

@@ -28,9 +28,7 @@ CameraModel chessboard_camera() {
   return c;
 }
 
-cv::Mat camera_matrix(const CameraModel& c) {
-  return (cv::Mat_<double>(3, 3) << c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1);
-}
+cv::Mat camera_matrix(const CameraModel& c) { return (cv::Mat_<double>(3, 3) << c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1); }
 cv::Mat distortion(const CameraModel& c) { return (cv::Mat_<double>(1, 5) << c.k1, c.k2, c.p1, c.p2, c.k3); }
 
 Eigen::Isometry3d random_pose(std::mt19937& rng) {

@@ -125,13 +125,11 @@ std::vector<Body> bodies_in_camera(const RenderScene& scene, const CameraModel& 
   for (int i = 0; i < robot::kNumCapsules; ++i) {
     const auto& c = scene.robot_capsules[i];
     if (c.radius_m > 0)
-      bodies.push_back({X_CameraBase * c.a_Base_m, X_CameraBase * c.b_Base_m, c.radius_m,
-                        static_cast<std::uint8_t>(kLabelRobotFirst + i)});
+      bodies.push_back({X_CameraBase * c.a_Base_m, X_CameraBase * c.b_Base_m, c.radius_m, static_cast<std::uint8_t>(kLabelRobotFirst + i)});
   }
   for (size_t j = 0; j < scene.human_capsules.size(); ++j) {
     const auto& c = scene.human_capsules[j];
-    bodies.push_back({X_CameraBase * c.axis.a_m, X_CameraBase * c.axis.b_m, c.radius_m,
-                      static_cast<std::uint8_t>(kLabelHumanFirst + j)});
+    bodies.push_back({X_CameraBase * c.axis.a_m, X_CameraBase * c.axis.b_m, c.radius_m, static_cast<std::uint8_t>(kLabelHumanFirst + j)});
   }
   return bodies;
 }
@@ -238,8 +236,7 @@ TEST_P(RendererTest, CapsuleLandsWhereTheCameraModelProjectsIt) {
         if (label.at(u, v) == kLabelRobotFirst) rendered.add(u, v);
         if (!rays.ok(u, v)) continue;
         const Vector3d far = rays.at(u, v) * 100.0;
-        if (safety::closest_points({Vector3d::Zero(), far}, {body.a_C, body.b_C}).distance_m <= body.radius_m)
-          cast.add(u, v);
+        if (safety::closest_points({Vector3d::Zero(), far}, {body.a_C, body.b_C}).distance_m <= body.radius_m) cast.add(u, v);
       }
     ASSERT_GT(cast.count, 20) << "trial " << trial;
     ASSERT_GT(rendered.count, 0) << "trial " << trial;
@@ -250,16 +247,14 @@ TEST_P(RendererTest, CapsuleLandsWhereTheCameraModelProjectsIt) {
     cv::projectPoints(surface_samples(body), cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D, projected);
     double pu_min = 1e9, pu_max = -1e9, pv_min = 1e9, pv_max = -1e9;
     for (const auto& p : projected)
-      pu_min = std::min(pu_min, p.x), pu_max = std::max(pu_max, p.x), pv_min = std::min(pv_min, p.y),
-      pv_max = std::max(pv_max, p.y);
+      pu_min = std::min(pu_min, p.x), pu_max = std::max(pu_max, p.x), pv_min = std::min(pv_min, p.y), pv_max = std::max(pv_max, p.y);
 
     const double centroid_px = std::hypot(rendered.u_mean - cast.u_mean, rendered.v_mean - cast.v_mean);
     const int extent_px = std::max({std::abs(rendered.u_min - cast.u_min), std::abs(rendered.u_max - cast.u_max),
                                     std::abs(rendered.v_min - cast.v_min), std::abs(rendered.v_max - cast.v_max)});
     // The mask's extent in continuous coordinates runs from the outer edges of its extreme pixels.
-    const double projected_px =
-        std::max({std::abs(rendered.u_min - 0.5 - pu_min), std::abs(rendered.u_max + 0.5 - pu_max),
-                  std::abs(rendered.v_min - 0.5 - pv_min), std::abs(rendered.v_max + 0.5 - pv_max)});
+    const double projected_px = std::max({std::abs(rendered.u_min - 0.5 - pu_min), std::abs(rendered.u_max + 0.5 - pu_max),
+                                          std::abs(rendered.v_min - 0.5 - pv_min), std::abs(rendered.v_max + 0.5 - pv_max)});
     EXPECT_LT(centroid_px, 1.0) << "trial " << trial;
     EXPECT_LE(extent_px, 1) << "trial " << trial;
     EXPECT_LT(projected_px, 1.0) << "trial " << trial;  // 0.5 of it is the pixel grid itself
@@ -267,9 +262,10 @@ TEST_P(RendererTest, CapsuleLandsWhereTheCameraModelProjectsIt) {
     worst_extent_px = std::max(worst_extent_px, static_cast<double>(extent_px));
     worst_projected_extent_px = std::max(worst_projected_extent_px, projected_px);
   }
-  std::printf("%s: mask centroid vs ray cast: worst %.3f px; extent vs ray cast: worst %.0f px; "
-              "extent vs cv::projectPoints: worst %.3f px\n",
-              distorted ? "distorted" : "pinhole", worst_centroid_px, worst_extent_px, worst_projected_extent_px);
+  std::printf(
+      "%s: mask centroid vs ray cast: worst %.3f px; extent vs ray cast: worst %.0f px; "
+      "extent vs cv::projectPoints: worst %.3f px\n",
+      distorted ? "distorted" : "pinhole", worst_centroid_px, worst_extent_px, worst_projected_extent_px);
 }
 
 // Pinhole: every interior pixel (its 3x3 neighbourhood shows one body) is compared. Distorted:
@@ -347,23 +343,22 @@ TEST_P(RendererTest, DepthEqualsTheAnalyticRayIntersection) {
         ++compared;
         floor_compared += l == kLabelFloor ? 1 : 0;
         if (error_mm > 1.0)
-          ADD_FAILURE() << "depth " << depth.at(u, v) << " mm, analytic " << t_best * 1000 << " mm at (" << u << ", "
-                        << v << "), label " << int(l) << ", trial " << trial;
+          ADD_FAILURE() << "depth " << depth.at(u, v) << " mm, analytic " << t_best * 1000 << " mm at (" << u << ", " << v << "), label "
+                        << int(l) << ", trial " << trial;
       }
   }
   EXPECT_GT(compared, 100000);
   EXPECT_GT(floor_compared, 10000);
   EXPECT_EQ(label_mismatch, 0);
-  std::printf("%s: depth vs analytic ray intersection: worst %.3f mm over %ld interior pixels (%ld floor), "
-              "%ld label mismatches; %ld grazing pixels (cos < %.2f) worst %.1f mm\n",
-              distorted ? "distorted" : "pinhole", worst_mm, compared, floor_compared, label_mismatch, grazing,
-              kGrazingCos, worst_grazing_mm);
+  std::printf(
+      "%s: depth vs analytic ray intersection: worst %.3f mm over %ld interior pixels (%ld floor), "
+      "%ld label mismatches; %ld grazing pixels (cos < %.2f) worst %.1f mm\n",
+      distorted ? "distorted" : "pinhole", worst_mm, compared, floor_compared, label_mismatch, grazing, kGrazingCos, worst_grazing_mm);
 }
 
 TEST_P(RendererTest, CompositionLeavesTheCameraFrameUntouchedWhereNothingIsDrawn) {
   const bool distorted = GetParam();
-  const cv::Mat photo = cv::imread(std::string(DYNZONE_THIRD_PARTY_DIR) + "/calibration/opencv-chessboard/left01.jpg",
-                                   cv::IMREAD_COLOR);
+  const cv::Mat photo = cv::imread(std::string(DYNZONE_THIRD_PARTY_DIR) + "/calibration/opencv-chessboard/left01.jpg", cv::IMREAD_COLOR);
   ASSERT_FALSE(photo.empty()) << "missing " << DYNZONE_THIRD_PARTY_DIR << "/calibration/opencv-chessboard/left01.jpg";
   ASSERT_TRUE(photo.isContinuous());
   ImageBgr8 background(photo.cols, photo.rows);
@@ -373,8 +368,7 @@ TEST_P(RendererTest, CompositionLeavesTheCameraFrameUntouchedWhereNothingIsDrawn
   camera.X_BaseCamera = X_BaseCamera_looking_at({1.8, -1.5, 1.2}, {0.1, 0.0, 0.4});
   RenderScene scene;
   scene.state = SafetyState::kStopped;
-  scene.robot_capsules = {robot::CapsulePose{{0, 0, 0}, {0, 0, 0.33}, 0.155},
-                          robot::CapsulePose{{0, 0, 0.33}, {0.1, 0.25, 0.6}, 0.125},
+  scene.robot_capsules = {robot::CapsulePose{{0, 0, 0}, {0, 0, 0.33}, 0.155}, robot::CapsulePose{{0, 0, 0.33}, {0.1, 0.25, 0.6}, 0.125},
                           robot::CapsulePose{{0.1, 0.25, 0.6}, {0.35, 0.3, 0.5}, 0.095},
                           robot::CapsulePose{{0.35, 0.3, 0.5}, {0.45, 0.3, 0.3}, 0.1}};
   scene.zone_capsules = scene.robot_capsules;
@@ -390,9 +384,7 @@ TEST_P(RendererTest, CompositionLeavesTheCameraFrameUntouchedWhereNothingIsDrawn
   const OracleRays rays = oracle_rays(camera);
   const Eigen::Isometry3d X_CameraBase = camera.X_BaseCamera.inverse();
   auto gap_m = [&](const Vector3d& ray, const Vector3d& a_Base, const Vector3d& b_Base, double r) {
-    return safety::closest_points({Vector3d::Zero(), 100.0 * ray}, {X_CameraBase * a_Base, X_CameraBase * b_Base})
-               .distance_m -
-           r;
+    return safety::closest_points({Vector3d::Zero(), 100.0 * ray}, {X_CameraBase * a_Base, X_CameraBase * b_Base}).distance_m - r;
   };
   long untouched_checked = 0, changed = 0, human_checked = 0, zone_checked = 0;
   for (int v = 0; v < camera.height_px; ++v)
@@ -519,7 +511,8 @@ TEST(Renderer, InvalidCapsulesAreSkipped) {
   for (auto& c : scene.robot_capsules) c.radius_m = 0;
   scene.zone_capsules = scene.robot_capsules;
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  scene.human_capsules = {{{Vector3d(0, 0, nan), Vector3d(0, 0, 1)}, 0.2}, {{Vector3d::Zero(), Vector3d::UnitZ()}, nan},
+  scene.human_capsules = {{{Vector3d(0, 0, nan), Vector3d(0, 0, 1)}, 0.2},
+                          {{Vector3d::Zero(), Vector3d::UnitZ()}, nan},
                           {{Vector3d(0, 0, 0.3), Vector3d(0, 0, 0.7)}, 0.1}};
   ImageDepthMm depth;
   ImageLabel label;

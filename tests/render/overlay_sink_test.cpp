@@ -271,8 +271,10 @@ struct Collector {
     auto& collector = *static_cast<Collector*>(self);
     const auto bytes = perception::lcm_message_bytes(buffer->data, buffer->data_size);
     const std::lock_guard lock(collector.mutex);
-    if (bytes) collector.messages.emplace_back(bytes->begin(), bytes->end());
-    else ++collector.malformed;
+    if (bytes)
+      collector.messages.emplace_back(bytes->begin(), bytes->end());
+    else
+      ++collector.malformed;
   }
   lcm_subscription_t* subscribe(lcm::LCM& lcm, const std::string& channel) {
     return lcm_subscribe(lcm.getUnderlyingLCM(), channel.c_str(), &Collector::on_message, this);
@@ -380,9 +382,10 @@ TEST(OverlaySink, StreamImagesDecodeToTheRenderedFrameAtTheConfiguredRate) {
     reference.render_colour(scene_at(t + 0.1, true), params.camera, expected);
     least_other_max = std::min(least_other_max, cv::norm(decoded, jpeg_round_trip(expected), cv::NORM_INF));
   }
-  std::printf("stream: %zu images; JPEG (quality %d) vs the rendered frame: worst mean abs diff %.2f of 255; "
-              "vs the next scene's JPEG: max diff >= %.0f\n",
-              received.messages.size(), params.jpeg_quality, worst_mean_abs, least_other_max);
+  std::printf(
+      "stream: %zu images; JPEG (quality %d) vs the rendered frame: worst mean abs diff %.2f of 255; "
+      "vs the next scene's JPEG: max diff >= %.0f\n",
+      received.messages.size(), params.jpeg_quality, worst_mean_abs, least_other_max);
   EXPECT_GT(least_other_max, 50.0);
   // The images are the 10 Hz ticks of session time, in order: utime = j * 0.1 s.
   for (size_t j = 0; j < utimes.size(); ++j) EXPECT_EQ(utimes[j] % 100000, 0) << "utime " << utimes[j];

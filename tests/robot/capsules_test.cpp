@@ -23,12 +23,12 @@ double point_segment_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a
 
 struct ReferenceCapsule {
   const char* what;
-  int frame;                      // 0..7 link frames, 8 = flange (link8), 9 = hand
-  Eigen::Vector3d centre_m;       // in `frame`, before the optional z rotation
-  char axis;                      // 'x', 'y' or 'z'
+  int frame;                 // 0..7 link frames, 8 = flange (link8), 9 = hand
+  Eigen::Vector3d centre_m;  // in `frame`, before the optional z rotation
+  char axis;                 // 'x', 'y' or 'z'
   double radius_m, length_m;
-  double yaw_rad;                 // rotation about the frame's z (link7_sc is rotated pi/4)
-  int inside;                     // index of our capsule that must contain it
+  double yaw_rad;  // rotation about the frame's z (link7_sc is rotated pi/4)
+  int inside;      // index of our capsule that must contain it
 };
 
 const std::vector<ReferenceCapsule>& references() {
@@ -62,7 +62,9 @@ double worst_excess(const Model& m, const Vector7d& q, std::string* which) {
   const RobotCapsules ours = robot_capsules(m, poses);
   double worst = -1.0;
   for (const ReferenceCapsule& r : references()) {
-    const Eigen::Vector3d axis = r.axis == 'x' ? Eigen::Vector3d::UnitX() : r.axis == 'y' ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d axis = r.axis == 'x'   ? Eigen::Vector3d::UnitX()
+                                 : r.axis == 'y' ? Eigen::Vector3d::UnitY()
+                                                 : Eigen::Vector3d::UnitZ();
     const Eigen::Isometry3d X = frame_pose(poses, r.frame) * Eigen::AngleAxisd(r.yaw_rad, Eigen::Vector3d::UnitZ());
     const CapsulePose& c = ours[r.inside];
     for (double sign : {-1.0, 1.0}) {

@@ -139,8 +139,7 @@ TEST(Dynamics, GazReferenceTorques) {
     const Vector7d g = gravity_torque(m, ref.q);
     EXPECT_LT((g - ref.g).cwiseAbs().maxCoeff(), 0.2) << "gravity at q = " << ref.q.transpose();
     const Vector7d dM = mass_matrix(m, ref.q).diagonal();
-    for (int i = 0; i < kNumJoints; ++i)
-      EXPECT_NEAR(dM[i], ref.diag_M[i], 0.05 * ref.diag_M.maxCoeff()) << "M(" << i << "," << i << ")";
+    for (int i = 0; i < kNumJoints; ++i) EXPECT_NEAR(dM[i], ref.diag_M[i], 0.05 * ref.diag_M.maxCoeff()) << "M(" << i << "," << i << ")";
     EXPECT_LT((coriolis_torque(m, ref.q, qd) - ref.Cqd).cwiseAbs().maxCoeff(), 0.15);
     EXPECT_LT((inverse_dynamics<double>(m, ref.q, qd, qdd) - ref.tau).cwiseAbs().maxCoeff(), 0.5);
   }

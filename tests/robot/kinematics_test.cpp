@@ -1,5 +1,5 @@
-// Forward kinematics against reference poses computed from the URDF joint chain ([franka-description], docs/references.md); Jacobians and point
-// velocities against central finite differences of forward kinematics.
+// Forward kinematics against reference poses computed from the URDF joint chain ([franka-description], docs/references.md); Jacobians and
+// point velocities against central finite differences of forward kinematics.
 #include "robot/kinematics.hpp"
 
 #include "tests/support/panda.hpp"

@@ -56,7 +56,7 @@ const std::string kParams = data_path("robots/panda_params.yaml");
 TEST(Model, LoadsThePanda) {
   const Model& m = panda();
   EXPECT_EQ(m.name, "panda");
-  EXPECT_NEAR(m.total_mass_kg(), 16.062, 1e-3);   // Gaz et al. 2019, links 1-7
+  EXPECT_NEAR(m.total_mass_kg(), 16.062, 1e-3);  // Gaz et al. 2019, links 1-7
   EXPECT_EQ(m.joints[0].name, "panda_joint1");
   EXPECT_EQ(m.links[6].name, "panda_link7");
   EXPECT_DOUBLE_EQ(m.limits.tau_max_Nm[3], 87.0);
@@ -81,8 +81,8 @@ TEST(Model, MalformedUrdf) {
 
 TEST(Model, WrongNumberOfJoints) {
   // Turn joint 7 into a fixed joint: six revolute joints remain.
-  const auto text = replace_once(read(kUrdf), "<joint name=\"panda_joint7\" type=\"revolute\">",
-                                 "<joint name=\"panda_joint7\" type=\"fixed\">");
+  const auto text =
+      replace_once(read(kUrdf), "<joint name=\"panda_joint7\" type=\"revolute\">", "<joint name=\"panda_joint7\" type=\"fixed\">");
   const auto path = write_temp("six_joints.urdf", text);
   expect_load_error(path, kParams, {path, "expected 7 revolute joints", "found 6"});
 }
@@ -100,7 +100,7 @@ TEST(Model, InertiaNotPositiveDefinite) {
 }
 
 TEST(Model, InertiaViolatesTriangleInequality) {
-  const auto text = replace_once(read(kUrdf), "izz=\"0.004815\"", "izz=\"0.04815\"");   // link 7: Izz > Ixx + Iyy
+  const auto text = replace_once(read(kUrdf), "izz=\"0.004815\"", "izz=\"0.04815\"");  // link 7: Izz > Ixx + Iyy
   const auto bad = write_temp("triangle.urdf", text);
   expect_load_error(bad, kParams, {bad, "panda_link7", "triangle inequality"});
 }
@@ -226,7 +226,7 @@ TEST(Model, PositionLimitCheck) {
   const Model& m = panda();
   Vector7d q = 0.5 * (m.limits.q_min_rad + m.limits.q_max_rad);
   EXPECT_TRUE(m.within_position_limits(q));
-  q[3] = 0.0;   // joint 4 must stay below -0.0698
+  q[3] = 0.0;  // joint 4 must stay below -0.0698
   EXPECT_FALSE(m.within_position_limits(q));
   q[3] = std::nan("");
   EXPECT_FALSE(m.within_position_limits(q));

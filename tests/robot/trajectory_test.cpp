@@ -139,7 +139,7 @@ TEST(RestartTrajectory, BringsOneJointExactlyToItsBindingLimit) {
     }
     EXPECT_LE(v_ratio, 1.0 + 1e-9);
     EXPECT_LE(a_ratio, 1.0 + 1e-6);
-    EXPECT_NEAR(std::max(v_ratio, a_ratio), 1.0, 1e-5) << "trial " << trial;   // the binding limit is reached
+    EXPECT_NEAR(std::max(v_ratio, a_ratio), 1.0, 1e-5) << "trial " << trial;  // the binding limit is reached
     EXPECT_LT((r.at(r.duration_s()).q_rad - to).norm(), 1e-9);
   }
 }
@@ -154,8 +154,7 @@ TEST(StopTrajectory, ComesToRestWithTheChosenEndPosition) {
       const JointState end = stop.at(ts);
       EXPECT_LT(end.qd_radps.norm(), 1e-9);
       EXPECT_LT(end.qdd_radps2.norm(), 1e-8);
-      const Vector7d expected = rule == StopEnd::kInitial ? s.q_rad
-                                                          : Vector7d(s.q_rad + s.qd_radps * ts / 2 + s.qdd_radps2 * ts * ts / 12);
+      const Vector7d expected = rule == StopEnd::kInitial ? s.q_rad : Vector7d(s.q_rad + s.qd_radps * ts / 2 + s.qdd_radps2 * ts * ts / 12);
       EXPECT_LT((end.q_rad - expected).norm(), 1e-9);
     }
   }

@@ -125,10 +125,7 @@ TEST(GeometrySegments, DegenerateAndSpecialCases) {
        {{0, 0, 0}, {1, 0, 0}},
        {{0, -0.5 * std::sin(angle), 0.25}, {std::cos(angle), 0.5 * std::sin(angle), 0.25}},
        0.25},
-      {"nearly anti-parallel, 1e-9 rad",
-       {{0, 0, 0}, {1, 0, 0}},
-       {{std::cos(angle), 1 + std::sin(angle), 0}, {0, 1, 0}},
-       1.0},
+      {"nearly anti-parallel, 1e-9 rad", {{0, 0, 0}, {1, 0, 0}}, {{std::cos(angle), 1 + std::sin(angle), 0}, {0, 1, 0}}, 1.0},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
@@ -206,8 +203,7 @@ TEST(GeometryCapsules, InvalidInputIsDetectedAndFailsClosed) {
   inf_radius.radius_m = kInf;
 
   for (const Capsule& bad : {nan_endpoint, inf_endpoint, negative_radius, nan_radius, inf_radius}) {
-    SCOPED_TRACE(::testing::Message() << bad.axis.a_m.transpose() << " | " << bad.axis.b_m.transpose() << " | r "
-                                      << bad.radius_m);
+    SCOPED_TRACE(::testing::Message() << bad.axis.a_m.transpose() << " | " << bad.axis.b_m.transpose() << " | r " << bad.radius_m);
     EXPECT_FALSE(bad.valid());
     EXPECT_TRUE(std::isnan(capsule_distance_m(good, bad)));
     EXPECT_TRUE(std::isnan(capsule_distance_m(bad, good)));
@@ -223,12 +219,9 @@ TEST(GeometryCapsules, InvalidInputIsDetectedAndFailsClosed) {
 // sequence is the same with every standard library.
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 double uniform(std::mt19937_64& rng, double lo, double hi) { return lo + (hi - lo) * uniform01(rng); }
-double log_uniform(std::mt19937_64& rng, double lo, double hi) {
-  return std::exp(uniform(rng, std::log(lo), std::log(hi)));
-}
+double log_uniform(std::mt19937_64& rng, double lo, double hi) { return std::exp(uniform(rng, std::log(lo), std::log(hi))); }
 Vector3d uniform_in_cube(std::mt19937_64& rng, double half_width) {
-  return {uniform(rng, -half_width, half_width), uniform(rng, -half_width, half_width),
-          uniform(rng, -half_width, half_width)};
+  return {uniform(rng, -half_width, half_width), uniform(rng, -half_width, half_width), uniform(rng, -half_width, half_width)};
 }
 Vector3d unit_vector(std::mt19937_64& rng) {
   for (;;) {
@@ -246,9 +239,8 @@ Vector3d perpendicular_unit(std::mt19937_64& rng, const Vector3d& u) {
 // Pair families: the generic one, then one per hard case of the algorithm, so that each of them
 // gets thousands of random instances instead of a handful of hand-picked ones.
 enum class Family { kGeneric, kNearlyParallel, kParallel, kCrossing, kShort, kWorkspace, kCount };
-constexpr const char* kFamilyNames[] = {"generic", "nearly parallel", "parallel/collinear",
-                                        "crossing/nearly crossing", "zero-length/short",
-                                        "workspace-sized"};
+constexpr const char* kFamilyNames[] = {"generic",           "nearly parallel", "parallel/collinear", "crossing/nearly crossing",
+                                        "zero-length/short", "workspace-sized"};
 
 struct RandomPair {
   Family family;
@@ -284,8 +276,7 @@ RandomPair random_pair(std::mt19937_64& rng, Family family) {
       const double gap_m = log_uniform(rng, 1e-12, 1.0);
       const Vector3d crossing2_m = p1 + gap_m * u1.cross(u2).normalized();
       const Vector3d d2 = sense * length2_m * u2;
-      return {family, {p1 - s * length1_m * u1, p1 + (1 - s) * length1_m * u1},
-              {crossing2_m - t * d2, crossing2_m + (1 - t) * d2}};
+      return {family, {p1 - s * length1_m * u1, p1 + (1 - s) * length1_m * u1}, {crossing2_m - t * d2, crossing2_m + (1 - t) * d2}};
     }
     case Family::kParallel: {
       const Vector3d d1 = uniform_in_cube(rng, 1.0);
@@ -392,9 +383,7 @@ double golden_section_argmin(F&& f) {
 // (s, t) (a norm of an affine map), so m(s) = min_t |P(s) - Q(t)| is convex too, and nested
 // golden-section searches (outer on s, inner on t) find the global minimum on [0, 1]^2.
 double brute_force_distance_m(const Segment& first, const Segment& second) {
-  const auto point = [](const Segment& segment, double u) -> Vector3d {
-    return segment.a_m + u * (segment.b_m - segment.a_m);
-  };
+  const auto point = [](const Segment& segment, double u) -> Vector3d { return segment.a_m + u * (segment.b_m - segment.a_m); };
   const auto inner = [&](double s) {
     const Vector3d p = point(first, s);
     const double t = golden_section_argmin([&](double u) { return (p - point(second, u)).squaredNorm(); });
@@ -449,11 +438,11 @@ TEST(GeometryOracle, RandomPairsMatchBruteForce) {
     const double swapped_m = closest_points(pair.second, pair.first).distance_m;
     stats[static_cast<int>(pair.family)].add(std::abs(ours.distance_m - oracle_m), i);
     const auto reproduce = [&] {
-      return ::testing::Message() << "pair " << i << " (" << kFamilyNames[static_cast<int>(pair.family)]
-                                  << "): first " << pair.first.a_m.transpose().format(Eigen::FullPrecision)
-                                  << " -> " << pair.first.b_m.transpose().format(Eigen::FullPrecision)
-                                  << ", second " << pair.second.a_m.transpose().format(Eigen::FullPrecision)
-                                  << " -> " << pair.second.b_m.transpose().format(Eigen::FullPrecision);
+      return ::testing::Message() << "pair " << i << " (" << kFamilyNames[static_cast<int>(pair.family)] << "): first "
+                                  << pair.first.a_m.transpose().format(Eigen::FullPrecision) << " -> "
+                                  << pair.first.b_m.transpose().format(Eigen::FullPrecision) << ", second "
+                                  << pair.second.a_m.transpose().format(Eigen::FullPrecision) << " -> "
+                                  << pair.second.b_m.transpose().format(Eigen::FullPrecision);
     };
     ASSERT_NEAR(ours.distance_m, oracle_m, kTolerance_m) << reproduce();
     ASSERT_NEAR(swapped_m, ours.distance_m, kTolerance_m) << reproduce();
@@ -463,8 +452,7 @@ TEST(GeometryOracle, RandomPairsMatchBruteForce) {
     ASSERT_LE(ours.t, 1.0) << reproduce();
   }
   for (int f = 0; f < static_cast<int>(Family::kCount); ++f) {
-    std::printf("brute force, %-24s max |ours - oracle| = %.3g m (pair %d)\n", kFamilyNames[f],
-                stats[f].max_error_m, stats[f].worst_index);
+    std::printf("brute force, %-24s max |ours - oracle| = %.3g m (pair %d)\n", kFamilyNames[f], stats[f].max_error_m, stats[f].worst_index);
   }
 }
 
@@ -492,10 +480,9 @@ TEST(GeometryOracle, RandomCapsulesMatchFcl) {
     const auto reproduce = [&] {
       return ::testing::Message() << "pair " << i << " (" << kFamilyNames[family] << "): first "
                                   << pair.first.a_m.transpose().format(Eigen::FullPrecision) << " -> "
-                                  << pair.first.b_m.transpose().format(Eigen::FullPrecision) << " r " << radius1_m
-                                  << ", second " << pair.second.a_m.transpose().format(Eigen::FullPrecision)
-                                  << " -> " << pair.second.b_m.transpose().format(Eigen::FullPrecision) << " r "
-                                  << radius2_m;
+                                  << pair.first.b_m.transpose().format(Eigen::FullPrecision) << " r " << radius1_m << ", second "
+                                  << pair.second.a_m.transpose().format(Eigen::FullPrecision) << " -> "
+                                  << pair.second.b_m.transpose().format(Eigen::FullPrecision) << " r " << radius2_m;
     };
     ASSERT_NEAR(ours_m, fcl_m, kFclAccuracy_m) << reproduce();
     if (std::abs(ours_m - fcl_m) > kAgree_m) {
@@ -506,8 +493,8 @@ TEST(GeometryOracle, RandomCapsulesMatchFcl) {
     ASSERT_EQ(capsules_intersect(first, second), ours_m <= 0.0) << reproduce();
   }
   for (int f = 0; f < static_cast<int>(Family::kCount); ++f) {
-    std::printf("FCL,         %-24s max |ours - FCL|    = %.3g m (pair %d), %d pairs > %.0e m\n", kFamilyNames[f],
-                stats[f].max_error_m, stats[f].worst_index, disagreements[f], kAgree_m);
+    std::printf("FCL,         %-24s max |ours - FCL|    = %.3g m (pair %d), %d pairs > %.0e m\n", kFamilyNames[f], stats[f].max_error_m,
+                stats[f].worst_index, disagreements[f], kAgree_m);
   }
 }
 

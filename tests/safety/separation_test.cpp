@@ -50,7 +50,8 @@ Tips tips(const robot::Quintic& traj, double t, int k) {
   auto at = [&](double tt) {
     const robot::LinkPoses p = robot::forward_kinematics(panda(), traj.at(tt).q_rad);
     const Eigen::Isometry3d& X = p.X_BaseLink[c.link];
-    return std::array<Eigen::Vector3d, 4>{X * (c.a_Link_m - c.radius_m * u), X * (c.b_Link_m + c.radius_m * u), X * c.a_Link_m, X * c.b_Link_m};
+    return std::array<Eigen::Vector3d, 4>{X * (c.a_Link_m - c.radius_m * u), X * (c.b_Link_m + c.radius_m * u), X * c.a_Link_m,
+                                          X * c.b_Link_m};
   };
   const double h = 1e-6;
   const auto plus = at(t + h), minus = at(t - h), now = at(t);
@@ -171,7 +172,8 @@ TEST(Separation, CheckZonesAgainstBruteForce) {
     HumanCapsules human;
     human.count = 1 + trial % kMaxHumanCapsules;
     for (int h = 0; h < human.count; ++h)
-      human.capsules[h] = Capsule{Segment{Eigen::Vector3d(2 * u(rng), 2 * u(rng), u(rng)), Eigen::Vector3d(2 * u(rng), 2 * u(rng), u(rng))}, 0.1};
+      human.capsules[h] =
+          Capsule{Segment{Eigen::Vector3d(2 * u(rng), 2 * u(rng), u(rng)), Eigen::Vector3d(2 * u(rng), 2 * u(rng), u(rng))}, 0.1};
     bool touching = false;
     for (const auto& z : zones)
       for (int h = 0; h < human.count; ++h) {
@@ -210,7 +212,8 @@ TEST(Separation, CheckZonesEqualsTheFullSearchOverEveryPair) {
     human.count = 1 + trial % kMaxHumanCapsules;
     for (int h = 0; h < human.count; ++h) {
       const Eigen::Vector3d a = spread * Eigen::Vector3d(u(rng), u(rng), u(rng));
-      human.capsules[h] = Capsule{Segment{a, trial % 5 == 0 ? a : Eigen::Vector3d(a + 0.5 * Eigen::Vector3d(u(rng), u(rng), u(rng)))}, r(rng)};
+      human.capsules[h] =
+          Capsule{Segment{a, trial % 5 == 0 ? a : Eigen::Vector3d(a + 0.5 * Eigen::Vector3d(u(rng), u(rng), u(rng)))}, r(rng)};
     }
     ZoneCheck full;
     full.zone_clearance_m = full.min_distance_m = std::numeric_limits<double>::infinity();

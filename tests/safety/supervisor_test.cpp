@@ -45,7 +45,7 @@ HumanInput nobody() {
 struct RunSummary {
   int stops = 0, restarts = 0;
   double t_end_s = -1.0;
-  double max_step_rad = 0.0;   // largest reference jump between consecutive 1 ms samples
+  double max_step_rad = 0.0;  // largest reference jump between consecutive 1 ms samples
 };
 RunSummary run(Supervisor& sup, double duration_s, const std::function<HumanInput(double)>& human) {
   RunSummary r;
@@ -84,7 +84,7 @@ TEST(Supervisor, StopsForAnIntruderAndRestartsWhenItLeaves) {
     EXPECT_GE(r.stops, 1) << to_string(approach);
     EXPECT_GE(r.restarts, 1) << to_string(approach);
     EXPECT_GT(r.t_end_s, 4.0) << "the stop must cost time, approach " << to_string(approach);
-    EXPECT_LT(r.max_step_rad, 2.7e-3) << "the reference jumps, approach " << to_string(approach);   // 2.61 rad/s * 1 ms
+    EXPECT_LT(r.max_step_rad, 2.7e-3) << "the reference jumps, approach " << to_string(approach);  // 2.61 rad/s * 1 ms
     EXPECT_LT((sup.reference(12.0).q_rad - table1().waypoints().back()).norm(), 1e-9);
   }
 }
@@ -96,10 +96,12 @@ TEST(Supervisor, ZoneTermsFollowTheEquations) {
     const ZoneTerms& z = out.zones[k];
     // The reaction horizon is two supervisor periods (supervisor.hpp).
     EXPECT_NEAR(z.S_h_m, 1.6 * (2 * 0.005 + out.t_stop_s), 1e-12);
-    EXPECT_NEAR(z.r_sz_m, z.r_v_m + z.S_h_m + z.S_r_m + z.S_s_m + kTrackingErrorBound_m, 1e-12);   // ξ = 0 + tracking
+    EXPECT_NEAR(z.r_sz_m, z.r_v_m + z.S_h_m + z.S_r_m + z.S_s_m + kTrackingErrorBound_m, 1e-12);  // ξ = 0 + tracking
     // The base capsule's end caps lie on joint 1's axis: they never move.
-    if (k == 0) EXPECT_NEAR(z.S_r_m, 0.0, 1e-15);
-    else EXPECT_GT(z.S_r_m, 0.0);
+    if (k == 0)
+      EXPECT_NEAR(z.S_r_m, 0.0, 1e-15);
+    else
+      EXPECT_GT(z.S_r_m, 0.0);
     EXPECT_GE(z.S_s_m, 0.0);
   }
   EXPECT_EQ(out.solver_status, StopTimeStatus::kOptimal);
@@ -133,7 +135,8 @@ TEST(Supervisor, FailsClosed) {
       {"captured after publication", CycleStatus::kHumanInvalid, [](JointState&, HumanInput& h) { h.fault = HumanFault::kBadTimestamp; }},
       {"negative gap", CycleStatus::kHumanInvalid, [](JointState&, HumanInput& h) { h.gap_s = -0.01; }},
       {"no human data yet", CycleStatus::kHumanStale, [](JointState&, HumanInput& h) { h.known = false; }},
-      {"NaN human capsule", CycleStatus::kHumanInvalid, [](JointState&, HumanInput& h) { h.capsules.capsules[0].axis.a_m.x() = std::nan(""); }},
+      {"NaN human capsule", CycleStatus::kHumanInvalid,
+       [](JointState&, HumanInput& h) { h.capsules.capsules[0].axis.a_m.x() = std::nan(""); }},
       {"negative human radius", CycleStatus::kHumanInvalid, [](JointState&, HumanInput& h) { h.capsules.capsules[0].radius_m = -0.1; }},
       {"too many human capsules", CycleStatus::kHumanInvalid, [](JointState&, HumanInput& h) { h.capsules.count = kMaxHumanCapsules + 1; }},
       {"negative age", CycleStatus::kHumanInvalid, [](JointState&, HumanInput& h) { h.age_s = -1.0; }},
@@ -164,7 +167,7 @@ TEST(Supervisor, StaysStoppedWhileInputIsBad) {
 TEST(Supervisor, MissedDeadlineStops) {
   SupervisorParams p;
   p.deadline = DeadlineRule::kLatenessAndCompute;
-  p.deadline_s = 1e-9;   // no cycle can meet it
+  p.deadline_s = 1e-9;  // no cycle can meet it
   Supervisor sup(panda(), table1(), p);
   const CycleOutput& out = sup.step(1.0, table1().at(1.0), person_at(5.0, 0.0));
   EXPECT_EQ(out.status, CycleStatus::kDeadlineMissed);
@@ -245,7 +248,7 @@ TEST(Supervisor, TheAllowanceEnlargesTheZonesByItsMotion) {
   const Zones za = a.zones;
   const CycleOutput& b = with.step(1.0, table1().at(1.0), person_at(3.0, 0.0));
   for (int k = 0; k < robot::kNumCapsules; ++k) {
-    EXPECT_GT(b.zones[k].r_sz_m, za[k].r_sz_m + 1.6 * 0.01 - 1e-3) << k;   // at least the human's reach over 10 ms
+    EXPECT_GT(b.zones[k].r_sz_m, za[k].r_sz_m + 1.6 * 0.01 - 1e-3) << k;  // at least the human's reach over 10 ms
     EXPECT_NEAR(b.zones[k].S_h_m, 1.6 * (0.02 + b.t_stop_s), 1e-12);
   }
 }
@@ -258,7 +261,8 @@ TEST(Supervisor, RestartsOnlyAfterStandstillAndTheDwell) {
   double restart_s = -1.0;
   for (int c = 0; c < 800 && restart_s < 0; ++c) {
     const double t0 = c * 0.005;
-    if (again.step(t0, again.reference(t0), t0 >= 0.5 && t0 < 2.0 ? person_at(0.3, 0.3) : person_at(5.0, 0.0)).restart_engaged) restart_s = t0;
+    if (again.step(t0, again.reference(t0), t0 >= 0.5 && t0 < 2.0 ? person_at(0.3, 0.3) : person_at(5.0, 0.0)).restart_engaged)
+      restart_s = t0;
   }
   EXPECT_GE(restart_s, 2.0 + 0.3 - 1e-9);
   EXPECT_LE(restart_s, 2.0 + 0.3 + 0.005 + 1e-9);
@@ -409,7 +413,7 @@ TEST(Supervisor, ARestartThatWouldCollideWithTheArmItselfIsRefused) {
       w = {a, b};
   }
   ASSERT_FALSE(w.empty()) << "no such pair found";
-  const robot::WaypointTrajectory task(w, 10.0);   // slow enough for every limit
+  const robot::WaypointTrajectory task(w, 10.0);  // slow enough for every limit
   Supervisor sup(panda(), task, SupervisorParams{});
   const robot::RobotCapsules caps = robot::robot_capsules(panda(), robot::forward_kinematics(panda(), w[0]));
   const Eigen::Vector3d hand = caps[3].b_Base_m;

@@ -58,7 +58,7 @@ TEST(TaskGenerator, TasksMeetEveryConditionOnADenserGrid) {
 TEST(TaskGenerator, ReportsWhyItGivesUp) {
   TaskGeneratorParams p;
   p.max_draws = 3;
-  p.min_capsule_gap_m = 5.0;   // impossible: the capsules are never 5 m apart
+  p.min_capsule_gap_m = 5.0;  // impossible: the capsules are never 5 m apart
   try {
     generate_random_task(panda(), 1, p);
     FAIL() << "expected the generator to give up";

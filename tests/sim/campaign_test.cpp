@@ -50,7 +50,7 @@ TEST(Campaign, SummaryStatisticsMatchAHandComputation) {
   EXPECT_EQ(a["c_act_ws_pct"]["n"], 2);
   EXPECT_DOUBLE_EQ(a["c_act_ws_pct"]["mean"].get<double>(), 60.0);
   EXPECT_DOUBLE_EQ(a["r_stops"]["mean"].get<double>(), 2.0);
-  EXPECT_EQ(a["tau_stop_max_Nm"][0]["n"], 2);   // the run without a stop has no braking torque
+  EXPECT_EQ(a["tau_stop_max_Nm"][0]["n"], 2);  // the run without a stop has no braking torque
   EXPECT_DOUBLE_EQ(a["tau_stop_max_Nm"][0]["max"].get<double>(), 40.0);
   EXPECT_EQ(a["r_sz_m"].size(), 4u);
   EXPECT_EQ(j["complete"], true);
@@ -142,7 +142,8 @@ TEST(Campaign, EncounterPlanJsonRoundTripAndGroups) {
 TEST(Campaign, ShardsPartitionTheJobs) {
   EXPECT_EQ(Shard::parse("2/3").index, 2);
   EXPECT_EQ(Shard::parse("2/3").count, 3);
-  for (const char* bad : {"3/2", "0/2", "1/0", "a/b", "1", "1/2x", "/2", "-1/2"}) EXPECT_THROW(Shard::parse(bad), std::invalid_argument) << bad;
+  for (const char* bad : {"3/2", "0/2", "1/0", "a/b", "1", "1/2x", "/2", "-1/2"})
+    EXPECT_THROW(Shard::parse(bad), std::invalid_argument) << bad;
   const int jobs = 300;
   for (int n : {1, 2, 7}) {
     std::vector<int> owners(jobs, 0);
@@ -171,7 +172,7 @@ TEST(Campaign, WorkerRunsJobsFromAPipe) {
   int to_worker[2], from_worker[2];
   ASSERT_EQ(::pipe(to_worker), 0);
   ASSERT_EQ(::pipe(from_worker), 0);
-  const std::string input = "0\n7\nx\n";   // a job, one beyond the plan, garbage
+  const std::string input = "0\n7\nx\n";  // a job, one beyond the plan, garbage
   ASSERT_EQ(::write(to_worker[1], input.data(), input.size()), static_cast<ssize_t>(input.size()));
   ::close(to_worker[1]);
   run_campaign_worker(test::panda(), dir.string(), to_worker[0], from_worker[1]);

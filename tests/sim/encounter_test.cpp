@@ -67,7 +67,7 @@ TEST(Encounter, ScenesAreDeterministicAndTheirPeopleWithinVhExceptTheFastOnes) {
   EncounterParams params;
   int fast = 0;
 #ifdef DYNZONE_SANITIZE
-  constexpr std::uint64_t kScenes = 20;   // the sanitizers look for memory errors, not for statistics
+  constexpr std::uint64_t kScenes = 20;  // the sanitizers look for memory errors, not for statistics
 #else
   constexpr std::uint64_t kScenes = 60;
 #endif
@@ -136,7 +136,7 @@ TEST(Encounter, TheTrackerListsCarryTheFaultsOfTheScene) {
       if ((at - bystander).norm() < 1e-4) {
         swaps += last_bystander_id >= 0 && b.body_id != last_bystander_id;
         last_bystander_id = b.body_id;
-      } else if ((at - truth).norm() < 1e-4) {   // capture times are whole microseconds
+      } else if ((at - truth).norm() < 1e-4) {  // capture times are whole microseconds
         person = true;
       } else {
         ++teleported;
@@ -176,8 +176,9 @@ TEST(Encounter, TheNoiseBoundCoversRandomNoise) {
     }
     const perception::HumanCapsules a = capsules(clean), b = capsules(noisy);
     for (int c = 0; c < perception::kNumHumanCapsules; ++c) {
-      const double shift = std::max((a.capsules[c].axis.a_m - b.capsules[c].axis.a_m).norm(), (a.capsules[c].axis.b_m - b.capsules[c].axis.b_m).norm()) +
-                           std::abs(a.capsules[c].radius_m - b.capsules[c].radius_m);
+      const double shift =
+          std::max((a.capsules[c].axis.a_m - b.capsules[c].axis.a_m).norm(), (a.capsules[c].axis.b_m - b.capsules[c].axis.b_m).norm()) +
+          std::abs(a.capsules[c].radius_m - b.capsules[c].radius_m);
       worst = std::max(worst, shift);
     }
   }
@@ -189,7 +190,8 @@ TEST(Encounter, TheNoiseBoundCoversRandomNoise) {
   const Eigen::Vector3d across = along.cross(Eigen::Vector3d::UnitZ()).normalized();
   worst_case.p_m[elbow] -= noise * across;
   worst_case.p_m[wrist] += noise * across;
-  const safety::Capsule a = capsules(clean)[perception::HumanPart::kLeftForearm], b = capsules(worst_case)[perception::HumanPart::kLeftForearm];
+  const safety::Capsule a = capsules(clean)[perception::HumanPart::kLeftForearm],
+                        b = capsules(worst_case)[perception::HumanPart::kLeftForearm];
   const double shift = std::max((a.axis.a_m - b.axis.a_m).norm(), (a.axis.b_m - b.axis.b_m).norm());
   EXPECT_LE(shift, bound);
   EXPECT_GE(shift, 0.75 * bound) << "the bound is not needlessly loose";
@@ -212,7 +214,7 @@ TEST(Encounter, LateCyclesHaveTheSceneShareAndSize) {
     late += l > 0.0;
     ASSERT_EQ(l, late_cycle_s(s, c)) << "deterministic";
   }
-  EXPECT_NEAR(late, 0.05 * n * (1.0 - 1.0 / 40.0), 4.0 * std::sqrt(0.05 * n));   // a draw of 0 ms is on time
+  EXPECT_NEAR(late, 0.05 * n * (1.0 - 1.0 / 40.0), 4.0 * std::sqrt(0.05 * n));  // a draw of 0 ms is on time
   s.late.probability = 0.0;
   EXPECT_EQ(late_cycle_s(s, 17), 0.0);
 }

@@ -44,9 +44,9 @@ TimeSeries handmade() {
     if (in(c.t_s, 8.12, 8.121)) c.min_distance_m = -0.02;
     c.tau_Nm = Vector7d::Constant(5.0);
     if (in(c.t_s, 4.05, 4.051)) c.tau_Nm << 10, 20, 30, 40, 5, 6, 7;
-    if (in(c.t_s, 4.15, 4.151)) c.tau_Nm = Vector7d::Constant(500.0);   // stopped, no longer braking
+    if (in(c.t_s, 4.15, 4.151)) c.tau_Nm = Vector7d::Constant(500.0);  // stopped, no longer braking
     c.tau_clamped = in(c.t_s, 7.0, 7.003);
-    c.human_too_fast = in(c.t_s, 7.9, 8.05);   // a person measured at 2 m/s just before the contact at 8.0
+    c.human_too_fast = in(c.t_s, 7.9, 8.05);  // a person measured at 2 m/s just before the contact at 8.0
     c.human_speed_mps = in(c.t_s, 7.9, 7.95) ? 2.0 : 1.0;
     s.control.push_back(c);
   }
@@ -56,12 +56,12 @@ TimeSeries handmade() {
     c.t_stop_s = k < 1000 ? 0.1 : 0.3;
     for (int z = 0; z < 4; ++z) c.r_sz_m[z] = 0.1 * (z + 1);
     c.target_waypoint = c.t_s < 2.0 - 1e-9 ? 1 : 2;
-    c.stop_engaged = k == 799;   // t0 = 3.995
-    c.stop_start_s = 4.0;        // the stop the previous cycle sized: 0.1 s from t0 + t_r
+    c.stop_engaged = k == 799;  // t0 = 3.995
+    c.stop_start_s = 4.0;       // the stop the previous cycle sized: 0.1 s from t0 + t_r
     c.stop_duration_s = 0.1;
     if (k == 799) c.t_stop_s = 0.1;
     c.late_s = k % 50 == 0 ? 0.004 : 0.0;
-    c.restart_engaged = k == 1200;   // t0 = 6.0
+    c.restart_engaged = k == 1200;  // t0 = 6.0
     c.state = k == 2000 ? safety::SupervisorState::kFinished : safety::SupervisorState::kTracking;
     s.cycles.push_back(c);
   }
@@ -72,8 +72,8 @@ TEST(Metrics, HandMadeSeriesGivesTheKnownAnswers) {
   const SimMetrics m = compute_metrics(handmade(), MetricsParams{});
   EXPECT_TRUE(m.finished);
   EXPECT_DOUBLE_EQ(m.t_time_s, 10.0);
-  EXPECT_NEAR(m.r_idle_pct, 25.0, 1e-9);            // 2.5 s of 10
-  EXPECT_NEAR(m.c_act_ws_pct, 62.5, 1e-9);          // active on [3, 4), [5, 5.5) and [6, 7) of [3, 7)
+  EXPECT_NEAR(m.r_idle_pct, 25.0, 1e-9);    // 2.5 s of 10
+  EXPECT_NEAR(m.c_act_ws_pct, 62.5, 1e-9);  // active on [3, 4), [5, 5.5) and [6, 7) of [3, 7)
   EXPECT_NEAR(m.human_in_workspace_s, 4.0, 1e-9);
   EXPECT_EQ(m.r_stops, 1);
   EXPECT_NEAR(m.t_stop_rms_s, std::sqrt((0.1 * 0.1 + 0.3 * 0.3) / 2.0), 1e-12);
@@ -81,17 +81,17 @@ TEST(Metrics, HandMadeSeriesGivesTheKnownAnswers) {
   const Vector7d tau = (Vector7d() << 10, 20, 30, 40, 5, 6, 7).finished();
   EXPECT_EQ(m.tau_stop_max_Nm, tau);
   EXPECT_DOUBLE_EQ(m.min_distance_m, -0.02);
-  EXPECT_EQ(m.contacts_while_moving, 2);            // [2.0, 2.1), [8.1, 8.2); not at standstill
-  EXPECT_EQ(m.contacts_fast_human, 1);              // [8.0, 8.05): within a second of a person faster than v_h
+  EXPECT_EQ(m.contacts_while_moving, 2);  // [2.0, 2.1), [8.1, 8.2); not at standstill
+  EXPECT_EQ(m.contacts_fast_human, 1);    // [8.0, 8.05): within a second of a person faster than v_h
   EXPECT_EQ(m.human_too_fast_events, 1);
   EXPECT_DOUBLE_EQ(m.human_fastest_mps, 2.0);
   EXPECT_EQ(m.stops_for_person, 1);
   EXPECT_EQ(m.stops_for_input + m.stops_for_deadline, 0);
-  EXPECT_NEAR(m.stops_per_min, 6.0, 1e-12);         // 1 stop in 10 s
-  EXPECT_DOUBLE_EQ(m.late_p50_ms, 0.0);             // 40 of the 2000 cycles before T-TIME started 4 ms late
+  EXPECT_NEAR(m.stops_per_min, 6.0, 1e-12);  // 1 stop in 10 s
+  EXPECT_DOUBLE_EQ(m.late_p50_ms, 0.0);      // 40 of the 2000 cycles before T-TIME started 4 ms late
   EXPECT_DOUBLE_EQ(m.late_p99_ms, 4.0);
   EXPECT_DOUBLE_EQ(m.late_max_ms, 4.0);
-  EXPECT_EQ(m.contacts_above_idle_speed, 4);        // and the settling one
+  EXPECT_EQ(m.contacts_above_idle_speed, 4);  // and the settling one
   EXPECT_NEAR(m.contact_qd_max_radps, 0.3 * std::sqrt(7.0), 1e-12);
   EXPECT_NEAR(m.tracking_rms_rad, std::sqrt(1e-8 / 7.0), 1e-15);
   EXPECT_NEAR(m.tracking_max_rad, 1e-4, 1e-15);
@@ -106,7 +106,7 @@ TEST(Metrics, StopPeriodsAndBrakingIntervals) {
   const std::vector<Interval> brake = braking_intervals(s), stops = stop_periods(s), still = standstill_intervals(s);
   ASSERT_EQ(brake.size(), 1u);
   EXPECT_NEAR(brake[0].begin_s, 4.0, 1e-12);
-  EXPECT_NEAR(brake[0].end_s, 4.1, 1e-12);   // the engaged stop's duration, 0.1 s
+  EXPECT_NEAR(brake[0].end_s, 4.1, 1e-12);  // the engaged stop's duration, 0.1 s
   ASSERT_EQ(stops.size(), 1u);
   EXPECT_NEAR(stops[0].begin_s, 4.0, 1e-12);
   EXPECT_NEAR(stops[0].end_s, 6.0, 1e-12);
@@ -160,7 +160,7 @@ TEST(Metrics, WorkspaceIsTheReachCylinder) {
 TEST(Metrics, SurfaceDistanceIsTheSmallestPair) {
   robot::RobotCapsules robot{};
   for (int k = 0; k < 4; ++k) robot[k] = {Eigen::Vector3d(0, 0, 0.4 * k), Eigen::Vector3d(0, 0, 0.4 * k + 0.3), 0.1};
-  robot[2].a_Base_m.x() = robot[2].b_Base_m.x() = 0.5;   // the nearest one to a human at x = 1.2
+  robot[2].a_Base_m.x() = robot[2].b_Base_m.x() = 0.5;  // the nearest one to a human at x = 1.2
   const safety::HumanCapsules h = one_capsule({1.2, 0, 0.2}, {1.2, 0, 1.6}, 0.25);
   EXPECT_NEAR(min_surface_distance_m(robot, h), 1.2 - 0.5 - 0.1 - 0.25, 1e-12);
 }
@@ -178,7 +178,8 @@ TEST(Metrics, SurfaceDistanceEqualsTheBruteForceMinimumOverEveryPair) {
       h.capsules[k] = {{Eigen::Vector3d(u(rng), u(rng), u(rng)) * (1 + trial % 3), Eigen::Vector3d(u(rng), u(rng), u(rng))}, radius(rng)};
     double brute = std::numeric_limits<double>::infinity();
     for (const auto& r : robot)
-      for (int k = 0; k < h.count; ++k) brute = std::min(brute, safety::capsule_distance_m({{r.a_Base_m, r.b_Base_m}, r.radius_m}, h.capsules[k]));
+      for (int k = 0; k < h.count; ++k)
+        brute = std::min(brute, safety::capsule_distance_m({{r.a_Base_m, r.b_Base_m}, r.radius_m}, h.capsules[k]));
     ASSERT_EQ(min_surface_distance_m(robot, h), brute) << "trial " << trial;
   }
 }
@@ -186,7 +187,7 @@ TEST(Metrics, SurfaceDistanceEqualsTheBruteForceMinimumOverEveryPair) {
 TEST(Metrics, JsonRoundTripIsBitExact) {
   SimMetrics m = compute_metrics(handmade(), MetricsParams{});
   m.c_act_ws_pct = std::nan("");
-  m.t_stop_rms_s = 0.1 + 0.2;   // not representable in a short decimal
+  m.t_stop_rms_s = 0.1 + 0.2;  // not representable in a short decimal
   RunInfo info;
   info.approach = 2;
   info.solver = "ipopt";

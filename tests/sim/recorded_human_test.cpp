@@ -38,7 +38,7 @@ TEST(RecordedHuman, DeliversTheNewestListWithItsAge) {
   EXPECT_EQ(h.num_lists(), 30);
   EXPECT_NEAR(h.duration_s(), 29 / 30.0, 1e-6);
   HumanObservation o;
-  h.observe(0.050, o);   // list 1 (log time 33.3 ms) is the newest
+  h.observe(0.050, o);  // list 1 (log time 33.3 ms) is the newest
   ASSERT_TRUE(o.input.known);
   ASSERT_EQ(o.input.capsules.count, 6);
   EXPECT_NEAR(o.input.age_s, 0.050 - (1 / 30.0 - 0.060), 1e-6);
@@ -64,7 +64,7 @@ TEST(RecordedHuman, LoopsWithItsPeriodOrEndsOnce) {
   once.loop = false;
   RecordedHuman single(s, once);
   EXPECT_NEAR(single.end_time_s(), single.period_s(), 1e-12);
-  single.observe(1.0, b);   // past the end: the last list, ageing
+  single.observe(1.0, b);  // past the end: the last list, ageing
   EXPECT_NEAR(b.input.age_s, 1.0 - 9 / 30.0, 1e-6);
 }
 
@@ -76,7 +76,8 @@ TEST(RecordedHuman, CameraFrameNeedsACalibrationAndIsTransformed) {
     EXPECT_NE(std::string(e.what()).find("camera_color_optical_frame"), std::string::npos) << e.what();
   }
   // Oracle: transform the keypoints first, then build the capsules in the base frame.
-  const Eigen::Isometry3d X_BaseCamera = Eigen::Translation3d(0.3, -1.2, 1.1) * Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized());
+  const Eigen::Isometry3d X_BaseCamera =
+      Eigen::Translation3d(0.3, -1.2, 1.1) * Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized());
   RecordedHumanParams p;
   p.X_BaseCamera = X_BaseCamera;
   RecordedHuman h(session(3, at_two_m, 0, "camera_color_optical_frame"), p);
@@ -104,7 +105,7 @@ TEST(RecordedHuman, AnUnplaceablePersonIsAFault) {
   EXPECT_EQ(o.input.fault, safety::HumanFault::kNone);
   h.observe(0.04, o);
   EXPECT_EQ(o.input.fault, safety::HumanFault::kUnplaceable);
-  EXPECT_EQ(o.input.capsules.count, 6);   // the person seen before is kept
+  EXPECT_EQ(o.input.capsules.count, 6);  // the person seen before is kept
   h.observe(0.07, o);
   EXPECT_EQ(o.input.fault, safety::HumanFault::kNone);
 }
@@ -117,8 +118,10 @@ TEST(RecordedHuman, RejectsAnEmptySessionAndTimeGoingBack) {
   // Time stamps whose differences would overflow (an INT64_MIN log time, a capture in 2300).
   for (int which = 0; which < 2; ++which) {
     SkeletonSession t = session(3, at_two_m, 0);
-    if (which == 0) t.skeletons[0].log_utime_us = std::numeric_limits<std::int64_t>::min();
-    else t.skeletons[1].list.capture_utime_us = perception::kLatestLogTime_us + 1;
+    if (which == 0)
+      t.skeletons[0].log_utime_us = std::numeric_limits<std::int64_t>::min();
+    else
+      t.skeletons[1].list.capture_utime_us = perception::kLatestLogTime_us + 1;
     try {
       RecordedHuman h(t, RecordedHumanParams{});
       ADD_FAILURE() << "accepted case " << which;
@@ -146,8 +149,8 @@ TEST(RecordedHuman, AGapInTheRecordingStopsTheRobot) {
   SimConfig config;
   config.max_time_s = 4.5;
   const SimResult r = run_session(test::panda(), task, config, human);
-  const auto stale = std::find_if(r.series.events.begin(), r.series.events.end(),
-                                  [](const SessionEvent& e) { return e.kind == EventKind::kStaleInput; });
+  const auto stale =
+      std::find_if(r.series.events.begin(), r.series.events.end(), [](const SessionEvent& e) { return e.kind == EventKind::kStaleInput; });
   ASSERT_NE(stale, r.series.events.end());
   const double max_gap_s = config.supervisor.max_human_gap_s;
   EXPECT_GT(stale->t_s, 2.0 + max_gap_s - 0.034);

@@ -27,13 +27,14 @@ namespace dynzone::sim {
 namespace {
 
 struct GoldenCase {
-  const char* session;   // file in data/sessions/
-  const char* task;      // "table1" or "seedN"
+  const char* session;  // file in data/sessions/
+  const char* task;     // "table1" or "seedN"
   int approach;
 };
 
 std::string golden_path(const GoldenCase& c) {
-  return std::string(DYNZONE_DATA_DIR) + "/../tests/golden/replay_" + c.session + "_" + c.task + "_a" + std::to_string(c.approach) + ".json";
+  return std::string(DYNZONE_DATA_DIR) + "/../tests/golden/replay_" + c.session + "_" + c.task + "_a" + std::to_string(c.approach) +
+         ".json";
 }
 
 nlohmann::ordered_json replay(const GoldenCase& c) {
@@ -42,11 +43,12 @@ nlohmann::ordered_json replay(const GoldenCase& c) {
   RecordedHuman human(session, RecordedHumanParams{});
   std::vector<robot::Vector7d> waypoints = test::table1_waypoints();
   if (std::string(c.task) != "table1")
-    waypoints = safety::generate_random_task(test::panda(), std::stoull(std::string(c.task).substr(4)), safety::TaskGeneratorParams{}).waypoints;
+    waypoints =
+        safety::generate_random_task(test::panda(), std::stoull(std::string(c.task).substr(4)), safety::TaskGeneratorParams{}).waypoints;
   const robot::WaypointTrajectory task(waypoints, 2.0);
   SimConfig config;
   config.supervisor.approach = static_cast<safety::Approach>(c.approach);
-  config.max_time_s = 30.0;   // Approach 3 never restarts once the person stands beside the robot
+  config.max_time_s = 30.0;  // Approach 3 never restarts once the person stands beside the robot
   const SimResult r = run_session(test::panda(), task, config, human);
   RunInfo info;
   info.approach = c.approach;
@@ -74,8 +76,10 @@ void diff(const nlohmann::ordered_json& golden, const nlohmann::ordered_json& no
   }
   if (golden.is_object()) {
     for (const auto& [key, value] : golden.items())
-      if (!now.contains(key)) out.push_back(path + "." + key + ": missing now (golden " + value.dump() + ")");
-      else diff(value, now.at(key), path + "." + key, out);
+      if (!now.contains(key))
+        out.push_back(path + "." + key + ": missing now (golden " + value.dump() + ")");
+      else
+        diff(value, now.at(key), path + "." + key, out);
     for (const auto& [key, value] : now.items())
       if (!golden.contains(key)) out.push_back(path + "." + key + ": new (" + value.dump() + ")");
     return;
@@ -84,9 +88,12 @@ void diff(const nlohmann::ordered_json& golden, const nlohmann::ordered_json& no
     const size_t n = std::max(golden.size(), now.size());
     for (size_t i = 0; i < n; ++i) {
       const std::string p = path + "[" + std::to_string(i) + "]";
-      if (i >= now.size()) out.push_back(p + ": missing now (golden " + golden[i].dump() + ")");
-      else if (i >= golden.size()) out.push_back(p + ": new (" + now[i].dump() + ")");
-      else diff(golden[i], now[i], p, out);
+      if (i >= now.size())
+        out.push_back(p + ": missing now (golden " + golden[i].dump() + ")");
+      else if (i >= golden.size())
+        out.push_back(p + ": new (" + now[i].dump() + ")");
+      else
+        diff(golden[i], now[i], p, out);
     }
     return;
   }

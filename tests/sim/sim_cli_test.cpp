@@ -97,7 +97,7 @@ TEST(SimCli, BadInputIsAClearErrorAndANonZeroExit) {
                                        << "  - [0, 0, 0, 0.5, 0, 1.5, 0]\n";
     expect_error(run_cli({"sim", "--scenario", tmp / "limits.yaml", "--out", tmp / "a"}), "joint 4 = 0.5 rad is outside");
   }
-  EXPECT_NE(run_cli({"sim", "--seed", "2", "--scenario", tmp / "limits.yaml"}).code, 0);   // excluded together
+  EXPECT_NE(run_cli({"sim", "--seed", "2", "--scenario", tmp / "limits.yaml"}).code, 0);  // excluded together
   expect_error(run_cli({"sim", "--waypoints", "1", "--out", "/dev/null/sim"}), "cannot create the output folder '/dev/null/sim'");
   expect_error(run_cli({"sim", "--waypoints", "1", "--arm-swing", "0.3 0 0 0.3", "--out", tmp / "a"}),
                "faster than the supervisor's v_h = 1.6 m/s");
@@ -140,7 +140,8 @@ TEST(SimCli, SimWritesTheSeriesMetricsAndPlots) {
 
 TEST(SimCli, CampaignSummaryIsTheSameWithAnyJobsAndSharding) {
   const TempDir tmp;
-  const std::vector<std::string> plan = {"campaign", "--runs", "2", "--approaches", "1,2,3", "--waypoints", "1", "--seed", "11", "--no-plots"};
+  const std::vector<std::string> plan = {"campaign",    "--runs", "2",      "--approaches", "1,2,3",
+                                         "--waypoints", "1",      "--seed", "11",           "--no-plots"};
   auto with = [&](const std::vector<std::string>& extra) { return joined(plan, extra); };
   Result r = run_binary(tmp, with({"--jobs", "1", "--out", tmp / "A"}));
   ASSERT_EQ(r.code, 0) << r.err;
@@ -207,7 +208,10 @@ TEST(SimCli, EncounterCampaignCountsContactsPerGroupAndResumes) {
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("4 simulations (4 already done, 0 run now, 0 failed)"), std::string::npos) << r.out;
   // One stop end asked for: one group.
-  ASSERT_EQ(run_binary(tmp, {"campaign", "--encounters", "1", "--approaches", "3", "--stop-end", "initial", "--no-plots", "--out", tmp / "C"}).code, 0);
+  ASSERT_EQ(
+      run_binary(tmp, {"campaign", "--encounters", "1", "--approaches", "3", "--stop-end", "initial", "--no-plots", "--out", tmp / "C"})
+          .code,
+      0);
   const nlohmann::json c = nlohmann::json::parse(read(tmp / "C/summary.json"));
   ASSERT_EQ(c["groups"].size(), 1u);
   EXPECT_EQ(c["groups"][0]["stop_end"], "initial");
@@ -215,8 +219,8 @@ TEST(SimCli, EncounterCampaignCountsContactsPerGroupAndResumes) {
 
 TEST(SimCli, InterruptedCampaignKeepsFinishedRunsAndResumes) {
   const TempDir tmp;
-  const std::vector<std::string> args = {"campaign", "--runs", "8", "--approaches", "1,3", "--waypoints", "1", "--seed", "3",
-                                         "--jobs", "1", "--no-plots", "--out", tmp / "E"};
+  const std::vector<std::string> args = {"campaign", "--runs", "8", "--approaches", "1,3",   "--waypoints", "1", "--seed",
+                                         "3",        "--jobs", "1", "--no-plots",   "--out", tmp / "E"};
   const pid_t pid = start(args, tmp / "out.txt", tmp / "err.txt");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
   while (count_runs(tmp / "E") < 2 && std::chrono::steady_clock::now() < deadline)

@@ -88,7 +88,7 @@ TEST(SimRunner, NoContactWhileMovingOnCampaignRun16) {
 
 TEST(SimRunner, InjectedLateCyclesRunLateCatchUpAndStopBeyondTheAllowance) {
   SimConfig c = config(1);
-  c.human.path.centre_Base_m = {100.0, 0.0};   // nobody near: only the lateness can stop the robot
+  c.human.path.centre_Base_m = {100.0, 0.0};  // nobody near: only the lateness can stop the robot
   c.max_time_s = 1.0;
   c.supervisor.late_allowance_s = 0.010;
   c.supervisor.deadline = safety::DeadlineRule::kLateness;
@@ -145,7 +145,7 @@ TEST(SimRunner, IsDeterministic) {
 
 TEST(SimRunner, RejectsBadInput) {
   std::vector<Vector7d> wps = table1().waypoints();
-  wps[2][3] = 0.5;   // joint 4 must stay below -0.0698 rad
+  wps[2][3] = 0.5;  // joint 4 must stay below -0.0698 rad
   try {
     run_simulation(panda(), robot::WaypointTrajectory(wps, 2.0), config(1));
     ADD_FAILURE() << "a way point outside the joint limits was accepted";
@@ -161,7 +161,7 @@ TEST(SimRunner, RejectsBadInput) {
     EXPECT_NE(std::string(e.what()).find("faster than the supervisor's v_h = 1.6 m/s"), std::string::npos) << e.what();
   }
   SimConfig step = config(1);
-  step.dt_s = 0.002;   // t_r = 5 ms is not a multiple
+  step.dt_s = 0.002;  // t_r = 5 ms is not a multiple
   EXPECT_THROW(run_simulation(panda(), table1(), step), std::invalid_argument);
 }
 

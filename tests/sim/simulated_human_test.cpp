@@ -82,15 +82,15 @@ TEST(SimulatedHuman, TurnsHalfPiAtEachCorner) {
 
 TEST(SimulatedHuman, CapsulesHaveTheTabulatedDimensions) {
   HumanParams p;
-  p.arms.posture = {};   // arms hanging straight down
+  p.arms.posture = {};  // arms hanging straight down
   const SimulatedHuman h(p);
-  const safety::HumanCapsules c = h.capsules(3.0);   // on a long side, cruising in -x
+  const safety::HumanCapsules c = h.capsules(3.0);  // on a long side, cruising in -x
   ASSERT_EQ(c.count, 6);
   auto length = [&](int i) { return (c.capsules[i].axis.b_m - c.capsules[i].axis.a_m).norm(); };
   // [pheasant], 95th percentile men, mm.
   EXPECT_DOUBLE_EQ(c.capsules[kChest].radius_m, 0.510 / 2);
-  EXPECT_NEAR(c.capsules[kChest].axis.a_m.z(), 0.255, 1e-12);   // its cap stands on the floor
-  EXPECT_NEAR(c.capsules[kHead].axis.b_m.z() + c.capsules[kHead].radius_m, 1.855, 1e-12);   // stature
+  EXPECT_NEAR(c.capsules[kChest].axis.a_m.z(), 0.255, 1e-12);                              // its cap stands on the floor
+  EXPECT_NEAR(c.capsules[kHead].axis.b_m.z() + c.capsules[kHead].radius_m, 1.855, 1e-12);  // stature
   EXPECT_DOUBLE_EQ(c.capsules[kHead].radius_m, (0.165 + 0.035) / 2);
   for (int arm : {kLeftUpperArm, kRightUpperArm}) EXPECT_NEAR(length(arm), 0.395, 1e-12);
   for (int arm : {kLeftForearm, kRightForearm}) {
@@ -102,14 +102,14 @@ TEST(SimulatedHuman, CapsulesHaveTheTabulatedDimensions) {
   const Eigen::Vector3d tip = c.capsules[kLeftForearm].axis.b_m, shoulder = c.capsules[kLeftUpperArm].axis.a_m;
   EXPECT_NEAR((tip - shoulder).head<2>().norm(), 0.0, 1e-12);
   EXPECT_NEAR(shoulder.z() - tip.z(), 0.905, 1e-12);
-  const Eigen::Vector2d to_left(0, -1);   // walking -x at y = +r_ws
+  const Eigen::Vector2d to_left(0, -1);  // walking -x at y = +r_ws
   EXPECT_NEAR((shoulder.head<2>() - position(h, 3.0)).dot(to_left), 0.215, 1e-12);
 }
 
 TEST(SimulatedHuman, ArmJointsMoveTheArmAsDocumented) {
-  HumanPose pose;   // at the origin, facing +x
-  pose.left = {kPi / 2, 0.0, 0.0, 0.0};          // left arm raised forward, horizontal
-  pose.right = {0.0, kPi / 2, 0.0, kPi / 2};     // right arm raised sideways, forearm bent forward
+  HumanPose pose;                             // at the origin, facing +x
+  pose.left = {kPi / 2, 0.0, 0.0, 0.0};       // left arm raised forward, horizontal
+  pose.right = {0.0, kPi / 2, 0.0, kPi / 2};  // right arm raised sideways, forearm bent forward
   const HumanBody body;
   const safety::HumanCapsules c = SimulatedHuman::capsules(body, pose);
   const Eigen::Vector3d ls = c.capsules[kLeftUpperArm].axis.a_m, lt = c.capsules[kLeftForearm].axis.b_m;
@@ -170,7 +170,7 @@ TEST(SimulatedHuman, EntersTheWorkspaceOnTheThreeNearSidesOnly) {
     EXPECT_EQ(entered, side != 0) << "side " << side;
   }
   // Tangent to the reach circle: where a long side passes the base the chest is r_ws away.
-  const double t_pass = starts[1] + kTa + (kL - kRws - kV * kTa / 2) / kV;   // x = 0 on side 1
+  const double t_pass = starts[1] + kTa + (kL - kRws - kV * kTa / 2) / kV;  // x = 0 on side 1
   EXPECT_NEAR(position(h, t_pass).x(), 0.0, 1e-9);
   EXPECT_NEAR(position(h, t_pass).norm(), kRws, 1e-9);
 }
@@ -188,7 +188,7 @@ TEST(SimulatedHuman, RejectsBadParameters) {
   p.body.forearm_radius_m = -0.01;
   EXPECT_THROW(SimulatedHuman{p}, std::invalid_argument);
   p = {};
-  p.path.width_m = 0.5;   // a trapezoid reaching 1.6 m/s needs 1.1 m
+  p.path.width_m = 0.5;  // a trapezoid reaching 1.6 m/s needs 1.1 m
   EXPECT_THROW(SimulatedHuman{p}, std::invalid_argument);
   p = {};
   p.arms.swing_period_s = 0.0;

@@ -40,7 +40,8 @@ double nominal_distance_m(const robot::WaypointTrajectory& task, double x_m, dou
   const safety::HumanCapsules h = capsules_of(test::standing_person(x_m, y_m));
   double d = INFINITY;
   for (double t = t_from_s; t <= t_to_s; t += 0.01)
-    d = std::min(d, min_surface_distance_m(robot::robot_capsules(test::panda(), robot::forward_kinematics(test::panda(), task.at(t).q_rad)), h));
+    d = std::min(
+        d, min_surface_distance_m(robot::robot_capsules(test::panda(), robot::forward_kinematics(test::panda(), task.at(t).q_rad)), h));
   return d;
 }
 
@@ -133,9 +134,10 @@ SimResult replay_once(const SkeletonSession& s, const robot::WaypointTrajectory&
   return run_session(test::panda(), task, config, human);
 }
 
-constexpr int kLists = 300;   // 10 s at 30 Hz
+constexpr int kLists = 300;  // 10 s at 30 Hz
 
-SkeletonSession standing_at(const Eigen::Vector2d& p, const std::function<bool(int)>& reported = [](int) { return true; }) {
+SkeletonSession standing_at(
+    const Eigen::Vector2d& p, const std::function<bool(int)>& reported = [](int) { return true; }) {
   return test::tracker_session(kLists, 30.0, 0, [&](int i, double) {
     return reported(i) ? std::vector<Skeleton>{test::standing_person(p.x(), p.y())} : std::vector<Skeleton>{};
   });
@@ -190,7 +192,8 @@ TEST(TrackerFaults, APersonWhoTeleportsIsKeptAtBothPlaces) {
   // stretches of 5.
   for (int stretch : test::kOracleScale > 1 ? std::vector<int>{1} : std::vector<int>{1, 5}) {
     const SkeletonSession faulty = test::tracker_session(kLists, 30.0, 0, [&](int i, double) {
-      return (i / stretch) % 2 ? std::vector<Skeleton>{test::standing_person(3.0, 0.0)} : std::vector<Skeleton>{test::standing_person(p.x(), p.y())};
+      return (i / stretch) % 2 ? std::vector<Skeleton>{test::standing_person(3.0, 0.0)}
+                               : std::vector<Skeleton>{test::standing_person(p.x(), p.y())};
     });
     const Outcome o = replay(faulty, truth, task, 8.0);
     EXPECT_EQ(o.metrics.contacts_while_moving, 0) << "stretch " << stretch;
@@ -235,9 +238,8 @@ TEST(TrackerFaults, TrackerLatencyOnlyEnlargesTheZones) {
 
 TEST(TrackerFaults, DataAlwaysTooOldIsSaidOnceWithTheLimitThatWouldAcceptIt) {
   const robot::WaypointTrajectory task = test::table1_first(1);
-  const SkeletonSession s = test::tracker_session(150, 30.0, 400'000, [](int, double) {
-    return std::vector<Skeleton>{test::standing_person(3.0, 0.0)};
-  });
+  const SkeletonSession s =
+      test::tracker_session(150, 30.0, 400'000, [](int, double) { return std::vector<Skeleton>{test::standing_person(3.0, 0.0)}; });
   const SimResult r = replay_once(s, task, 4.0);
   const std::vector<std::string> stale = stale_input_texts(r);
   ASSERT_EQ(stale.size(), 1u);
@@ -251,9 +253,8 @@ TEST(TrackerFaults, DataTooOldAfterAGapSuggestsNoLimitTheTrackerAlreadyMeets) {
   // in every second make the data 0.28 s old. That is the gap's doing: the event says so and does
   // not suggest the --max-age already in force.
   const robot::WaypointTrajectory task = test::table1_first(1);
-  SkeletonSession s = test::tracker_session(120, 30.0, 145'000, [](int, double) {
-    return std::vector<Skeleton>{test::standing_person(3.0, 0.0)};
-  });
+  SkeletonSession s =
+      test::tracker_session(120, 30.0, 145'000, [](int, double) { return std::vector<Skeleton>{test::standing_person(3.0, 0.0)}; });
   const std::int64_t t0_us = s.skeletons.front().log_utime_us;
   std::erase_if(s.skeletons, [&](const perception::SessionSkeletons& e) {
     const long i = std::lround(static_cast<double>(e.log_utime_us - t0_us) * 30e-6);
@@ -277,7 +278,7 @@ TEST(TrackerFaults, APersonInsideTheZonesAtTheStartHoldsTheRobot) {
     for (double r = 0.3; r <= 1.0; r += 0.05) {
       const Eigen::Vector2d q = r * Eigen::Vector2d(std::cos(deg * M_PI / 180), std::sin(deg * M_PI / 180));
       const double d = nominal_distance_m(task, q.x(), q.y(), 0.0, 0.0);
-      if (d > 0.0 && d < best) best = d, away = q;   // touching the zones (r_v + v_h (2 t_r + t_s)), not the arm
+      if (d > 0.0 && d < best) best = d, away = q;  // touching the zones (r_v + v_h (2 t_r + t_s)), not the arm
     }
   ASSERT_LT(best, 0.03);
   const SkeletonSession s = test::tracker_session(150, 30.0, 0, [&](int, double t) {
@@ -291,7 +292,7 @@ TEST(TrackerFaults, APersonInsideTheZonesAtTheStartHoldsTheRobot) {
   EXPECT_EQ(r.series.cycles.front().state, safety::SupervisorState::kStopped);
   for (const ControlSample& c : r.series.control)
     if (c.t_s < 2.0) {
-      ASSERT_LT(c.qd_radps.norm(), 1e-3) << "the arm crept at " << c.t_s;   // the R-IDLE threshold
+      ASSERT_LT(c.qd_radps.norm(), 1e-3) << "the arm crept at " << c.t_s;  // the R-IDLE threshold
     }
   EXPECT_TRUE(r.metrics.finished);
   EXPECT_GE(r.metrics.t_time_s, 2.0 + task.duration_s());
@@ -300,14 +301,14 @@ TEST(TrackerFaults, APersonInsideTheZonesAtTheStartHoldsTheRobot) {
 TEST(TrackerFaults, APersonFasterThanVhIsFlagged) {
   // 3 m/s across the far side of the cell: flagged as an event and in the metrics.
   const robot::WaypointTrajectory task = test::table1_first(1);
-  const SkeletonSession s = test::tracker_session(90, 30.0, 0, [](int, double t) {
-    return std::vector<Skeleton>{test::standing_person(3.0, -3.0 + 3.0 * t)};
-  });
+  const SkeletonSession s =
+      test::tracker_session(90, 30.0, 0, [](int, double t) { return std::vector<Skeleton>{test::standing_person(3.0, -3.0 + 3.0 * t)}; });
   const SimResult r = replay_once(s, task, 2.5);
   EXPECT_NEAR(r.metrics.human_fastest_mps, 3.0, 0.05);
   EXPECT_EQ(r.metrics.human_too_fast_events, 1);
   int flagged = 0;
-  for (const SessionEvent& e : r.series.events) flagged += e.kind == EventKind::kPerson && e.text.find("faster than v_h") != std::string::npos;
+  for (const SessionEvent& e : r.series.events)
+    flagged += e.kind == EventKind::kPerson && e.text.find("faster than v_h") != std::string::npos;
   EXPECT_EQ(flagged, 1);
 }
 

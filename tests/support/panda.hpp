@@ -19,13 +19,10 @@ inline constexpr int kOracleScale = 1;
 inline constexpr int oracle_cases(int full) { return full / kOracleScale; }
 
 inline std::string data_path(const std::string& relative) { return std::string(DYNZONE_DATA_DIR) + "/" + relative; }
-inline std::string third_party_path(const std::string& relative) {
-  return std::string(DYNZONE_THIRD_PARTY_DIR) + "/" + relative;
-}
+inline std::string third_party_path(const std::string& relative) { return std::string(DYNZONE_THIRD_PARTY_DIR) + "/" + relative; }
 
 inline const robot::Model& panda() {
-  static const robot::Model model =
-      robot::load_model(data_path("robots/panda.urdf"), data_path("robots/panda_params.yaml"));
+  static const robot::Model model = robot::load_model(data_path("robots/panda.urdf"), data_path("robots/panda_params.yaml"));
   return model;
 }
 
@@ -35,12 +32,8 @@ inline robot::Vector7d uniform(std::mt19937_64& rng, const robot::Vector7d& lo, 
   for (int i = 0; i < robot::kNumJoints; ++i) v[i] = std::uniform_real_distribution<double>(lo[i], hi[i])(rng);
   return v;
 }
-inline robot::Vector7d random_q(std::mt19937_64& rng) {
-  return uniform(rng, panda().limits.q_min_rad, panda().limits.q_max_rad);
-}
-inline robot::Vector7d random_qd(std::mt19937_64& rng) {
-  return uniform(rng, -panda().limits.qd_max_radps, panda().limits.qd_max_radps);
-}
+inline robot::Vector7d random_q(std::mt19937_64& rng) { return uniform(rng, panda().limits.q_min_rad, panda().limits.q_max_rad); }
+inline robot::Vector7d random_qd(std::mt19937_64& rng) { return uniform(rng, -panda().limits.qd_max_radps, panda().limits.qd_max_radps); }
 inline robot::Vector7d random_qdd(std::mt19937_64& rng) {
   return uniform(rng, -panda().limits.qdd_max_radps2, panda().limits.qdd_max_radps2);
 }

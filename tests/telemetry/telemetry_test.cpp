@@ -116,7 +116,7 @@ TEST(Telemetry, PublishesEveryChannel) {
           }
       EXPECT_NEAR(z.zones[i].distance_to_human_m, brute, 2e-3);
       EXPECT_EQ(z.zones[i].intersects != 0, brute <= 0.0);
-      if (k > 2) break;   // the scan is slow; three cycles suffice
+      if (k > 2) break;  // the scan is slow; three cycles suffice
     }
     hrc::human_capsules_list_t h;
     ASSERT_EQ(lcmtypes::decode_checked(log[kHumanCapsulesChannel][k], h), "");
@@ -152,11 +152,11 @@ TEST(Telemetry, AFullRingDropsAndCountsInsteadOfBlocking) {
     for (int k = 0; k < offered; ++k) accepted += t.publish_cycle(c) ? 1 : 0;
     t.close();
     s = t.stats();
-  }   // the LCM file provider writes the log out when the bus closes
+  }  // the LCM file provider writes the log out when the bus closes
   EXPECT_GT(s.dropped, 0) << "20000 back-to-back snapshots into a ring of 2 should overflow it";
   EXPECT_EQ(s.queued, accepted);
   EXPECT_EQ(s.queued + s.dropped, offered);
-  EXPECT_EQ(s.published, 3 * s.queued);   // everything accepted was published by close()
+  EXPECT_EQ(s.published, 3 * s.queued);  // everything accepted was published by close()
   EXPECT_EQ(read_log(path)[kRobotStateChannel].size(), static_cast<size_t>(s.queued));
   std::filesystem::remove(path);
 }
