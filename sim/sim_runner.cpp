@@ -215,8 +215,12 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
   series.t_reaction_s = config.supervisor.separation.t_reaction_s;
   const int per_cycle = steps_per_cycle(config);
   const long max_steps = static_cast<long>(std::ceil(config.max_time_s / config.dt_s));
-  series.control.reserve(static_cast<size_t>(std::min(max_steps, 60000L)));
-  series.cycles.reserve(static_cast<size_t>(std::min(max_steps, 60000L) / per_cycle + 1));
+  // In real time the whole session's storage is taken up front: growing a vector inside the loop
+  // copies all of it (at 60 s, 60 MB: an 80 ms stall measured in `live`). Pages not yet written
+  // cost no memory. On the simulated clock a late copy costs only time; campaigns run many.
+  const long reserved_steps = options.realtime ? max_steps + 1 : std::min(max_steps, 60000L);
+  series.control.reserve(static_cast<size_t>(reserved_steps));
+  series.cycles.reserve(static_cast<size_t>(reserved_steps / per_cycle + 2));
   const double source_end_s = human.end_time_s();
   EventTracker events(config.supervisor);
 

@@ -27,7 +27,10 @@
 // step waits for its time on the steady clock; how late each cycle starts is measured, reported
 // to the observer and passed to the supervisor, which treats a late cycle as a missed deadline
 // when its params enforce deadlines (live). On the simulated clock, late cycles can be injected
-// (SessionOptions::cycle_lateness_s: the encounter campaign). Not thread-safe with the Ipopt solver (MUMPS); run
+// (SessionOptions::cycle_lateness_s: the encounter campaign). In real time the series' storage for
+// the whole session (max_time_s) is reserved before the first step, so the loop never copies it
+// (about 1 MB per second of session, resident only as it is written); only events, which are rare,
+// allocate their text. Not thread-safe with the Ipopt solver (MUMPS); run
 // simulations in separate processes (sim/campaign.hpp).
 
 #include "robot/model.hpp"

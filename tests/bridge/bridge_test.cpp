@@ -191,6 +191,47 @@ TEST(Bridge, ARecordedSessionThroughTheDriverMatchesTheInProcessPlant) {
   EXPECT_NE(driver.out().find("0 did not decode"), std::string::npos) << driver.out();
 }
 
+TEST(Bridge, PositionModeDrivesTheRobotToo) {
+  const std::string url = test::multicast_url(7730);
+  if (url.empty()) GTEST_SKIP() << kNoMulticast;
+  TempDir dir("dynzone_bridge_position");
+  Driver driver(dir, url, {"--seed", "1", "--control-mode", "position"});
+  ASSERT_TRUE(driver.ready()) << driver.err();
+  const pid_t session = start_session(dir, url, {"--robot-mode", "position"});
+  ASSERT_EQ(test::wait_process(session), 0) << read_text(dir / "session.err");
+  const nlohmann::json m = json_file(dir / "out/metrics.json");
+  EXPECT_EQ(m["contacts_while_moving"], 0);
+#ifndef DYNZONE_SANITIZE
+  EXPECT_TRUE(m["finished"].get<bool>()) << read_text(dir / "session.out");
+  // The driver's 30 Hz filter on the commanded positions: the arm lags the reference by about
+  // 1 / (2π 30 Hz) = 5 ms of motion, well inside the 0.1 rad the session allows.
+  EXPECT_LT(m["tracking_max_rad"].get<double>(), 0.05);
+#endif
+  EXPECT_NE(read_text(dir / "session.out").find("position commands on PANDA_COMMAND"), std::string::npos);
+  EXPECT_EQ(driver.stop(), 0) << driver.err();
+}
+
+TEST(Bridge, LiveWithoutSkeletonsHoldsTheRealRobotStill) {
+  const std::string url = test::multicast_url(7731);
+  if (url.empty()) GTEST_SKIP() << kNoMulticast;
+  TempDir dir("dynzone_bridge_live");
+  Driver driver(dir, url, {"--seed", "1"});
+  ASSERT_TRUE(driver.ready()) << driver.err();
+  const pid_t live = test::spawn_process({test::dynzone_binary(), "live", "--robot", "lcm", "--lcm-url", url, "--telemetry", "off",
+                                          "--seed", "1", "--duration", "2", "--no-plots", "--out", dir / "out"},
+                                         dir / "live.out", dir / "live.err");
+  ASSERT_EQ(test::wait_process(live), 0) << read_text(dir / "live.err");
+  const std::string out = read_text(dir / "live.out");
+  EXPECT_NE(out.find("dynzone live: a Panda over LCM"), std::string::npos) << out;
+  EXPECT_NE(out.find("robot: "), std::string::npos) << out;
+  const nlohmann::json events = json_file(dir / "out/events.json");
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events[0]["text"], "no human data: human unknown");
+  EXPECT_EQ(driver.stop(), 0) << driver.err();
+  // Held at its start: commanded (zero velocity plus position feedback), never moved.
+  EXPECT_NE(driver.out().find("joint travel 0.0000 rad"), std::string::npos) << driver.out();
+}
+
 // ---- the driver's rules ------------------------------------------------------------------------
 
 TEST(Driver, MovesOnFreshCommandsOnlyAndAWrongModeIsItsErrorState) {
@@ -278,12 +319,18 @@ TEST(Bridge, TheDriverKilledEndsTheSessionAndNothingMoreIsSent) {
   const auto killed = Clock::now();
   EXPECT_EQ(test::wait_process(session), 1);
   const std::string err = read_text(dir / "session.err");
-  EXPECT_NE(err.find("no status on PANDA_STATUS for 0.25"), std::string::npos) << err;
-  EXPECT_NE(err.find("the driver is gone; nothing more is sent"), std::string::npos) << err;
-  // Commands stop once the status is 0.25 s old (a little more for the last datagrams in flight).
+  EXPECT_NE(err.find("no status on PANDA_STATUS for 0."), std::string::npos) << err;
+  EXPECT_NE(err.find(" s (limit 0.250 s): the driver is gone; nothing more is sent"), std::string::npos) << err;
+  // Commands stop once the status is 0.25 s old (a little more for the last datagrams in flight,
+  // and for a control step of the sanitizer builds, several ms).
+#ifdef DYNZONE_SANITIZE
+  constexpr double kSlack_s = 0.25;
+#else
+  constexpr double kSlack_s = 0.1;
+#endif
   const std::vector<Clock::time_point> commands = tap.commands();
   ASSERT_FALSE(commands.empty());
-  EXPECT_LT(std::chrono::duration<double>(commands.back() - killed).count(), 0.25 + 0.1);
+  EXPECT_LT(std::chrono::duration<double>(commands.back() - killed).count(), 0.25 + kSlack_s);
   // What ran is written, and says why it ended.
   const nlohmann::json metrics = json_file(dir / "out/metrics.json");
   EXPECT_EQ(metrics["end_reason"], "robot_fault");
@@ -328,7 +375,7 @@ TEST(Bridge, AStatusThatComesLateStopsTheRobotAndItGoesOnWhenItReturns) {
   relay.stop = true;
   relay_thread.join();
   ASSERT_EQ(code, 0) << read_text(dir / "session.err");
-  EXPECT_GE(relay.held.load(), 50);
+  EXPECT_GE(relay.held.load(), 20);  // about 60 at 1 kHz; fewer where the driver cannot keep its rate
   const nlohmann::json events = json_file(dir / "out/events.json");
   EXPECT_TRUE(any_event(events, "error", "robot: the newest status is")) << events.dump(1);
   const nlohmann::json metrics = json_file(dir / "out/metrics.json");

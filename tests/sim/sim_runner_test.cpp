@@ -7,12 +7,16 @@
 
 #include "safety/task_generator.hpp"
 
+#include "tests/support/counting_allocator.hpp"
 #include "tests/support/panda.hpp"
 #include "tests/support/table1.hpp"
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <thread>
 
 namespace dynzone::sim {
 namespace {
@@ -126,6 +130,45 @@ TEST(SimRunner, InjectedLateCyclesRunLateCatchUpAndStopBeyondTheAllowance) {
   o.realtime = false;
   o.cycle_lateness_s = [](long cycle) { return cycle == 3 ? -0.001 : 0.0; };
   EXPECT_THROW(run_session(panda(), table1(), c, source, o), std::invalid_argument);
+}
+
+TEST(SimRunner, ARealTimeSessionAllocatesNoMoreForRunningLonger) {
+  // The loop itself must not allocate: a real-time session of a 100 s time limit interrupted at
+  // 0.9 s makes as many allocations on the session thread as one interrupted at 0.3 s (no event:
+  // nobody near), and its series has room for the whole 100 s from the start (it used to have
+  // room for 60 s and copy everything at t = 60 s, an 82 ms stall in `live`).
+  SimConfig c = config(1);
+  c.human.path.centre_Base_m = {100.0, 0.0};
+  c.max_time_s = 100.0;
+  auto allocations = [&](double seconds, std::size_t& capacity, std::size_t& samples) {
+    const SimulatedHuman human(c.human);
+    SimulatedHumanSource source(human);
+    std::atomic<bool> interrupt{false};
+    SessionOptions o;
+    o.realtime = true;
+    o.interrupt = &interrupt;
+    std::thread timer([&] {
+      std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+      interrupt = true;
+    });
+    test::AllocationCounter counter;
+    SimResult r = run_session(panda(), table1(), c, source, o);
+    counter.stop();
+    timer.join();
+    EXPECT_TRUE(r.series.events.empty());
+    EXPECT_EQ(r.series.end_reason, EndReason::kInterrupted);
+    capacity = r.series.control.capacity();
+    samples = r.series.control.size();
+    return counter.allocations();
+  };
+  std::size_t short_capacity = 0, long_capacity = 0, short_samples = 0, long_samples = 0;
+  allocations(0.05, short_capacity, short_samples);  // the first session also fills one-time caches
+  const long short_run = allocations(0.3, short_capacity, short_samples);
+  const long long_run = allocations(0.9, long_capacity, long_samples);
+  EXPECT_EQ(long_run, short_run);
+  EXPECT_GT(long_samples, short_samples + 400);
+  EXPECT_EQ(long_capacity, 100001u);
+  EXPECT_EQ(short_capacity, 100001u);
 }
 
 TEST(SimRunner, IsDeterministic) {
