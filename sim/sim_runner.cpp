@@ -357,6 +357,8 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
     }
     series.control.push_back(s);
   }
+  if (series.cycles.empty() && series.end_reason == EndReason::kRobotFault)
+    throw std::runtime_error("robot: " + plant.describe_fault() + " (before the session's first step)");
   result.metrics = compute_metrics(series, config.metrics);
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_begin).count();
   return result;

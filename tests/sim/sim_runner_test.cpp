@@ -5,6 +5,8 @@
 //  - Determinism, and the errors for bad input.
 #include "sim/sim_runner.hpp"
 
+#include "robot/bullet_plant.hpp"
+
 #include "safety/task_generator.hpp"
 
 #include "tests/support/counting_allocator.hpp"
@@ -169,6 +171,78 @@ TEST(SimRunner, ARealTimeSessionAllocatesNoMoreForRunningLonger) {
   EXPECT_GT(long_samples, short_samples + 400);
   EXPECT_EQ(long_capacity, 100001u);
   EXPECT_EQ(short_capacity, 100001u);
+}
+
+// A plant of the test's own: the in-process Bullet plant until `fault_at_s`, then a fault.
+class FaultingPlant final : public robot::Plant {
+ public:
+  FaultingPlant(const robot::WaypointTrajectory& task, double fault_at_s, robot::PlantFault fault)
+      : inner_(panda(), {}, task.waypoints().front(), 1e-3), fault_at_s_(fault_at_s), fault_(fault) {}
+  void measure(double t_s, robot::PlantReading& out) override {
+    inner_.measure(t_s, out);
+    if (t_s >= fault_at_s_) out.fault = fault_;
+  }
+  void apply(const robot::JointState& reference, robot::PlantReading& reading) override {
+    ++applied;
+    inner_.apply(reference, reading);
+  }
+  std::string describe_fault() const override { return std::string("the test's ") + robot::to_string(fault_); }
+  int applied = 0;
+
+ private:
+  robot::BulletPlant inner_;
+  double fault_at_s_;
+  robot::PlantFault fault_;
+};
+
+TEST(SimRunner, APlantFaultThatEndsTheSessionEndsItAtOnceAndNothingMoreIsApplied) {
+  SimConfig c = config(1);
+  c.human.path.centre_Base_m = {100.0, 0.0};
+  const SimulatedHuman human(c.human);
+  SessionOptions o;
+  o.realtime = true;
+  {
+    SimulatedHumanSource source(human);
+    FaultingPlant plant(table1(), 0.2, robot::PlantFault::kDriverLost);
+    o.plant = &plant;
+    const SimResult r = run_session(panda(), table1(), c, source, o);
+    EXPECT_EQ(r.series.end_reason, EndReason::kRobotFault);
+    EXPECT_FALSE(r.metrics.finished);
+    EXPECT_NEAR(r.series.t_end_s, 0.2, 1e-9);
+    EXPECT_EQ(plant.applied, 200);  // steps 0 … 199; the step of the fault commands nothing
+    ASSERT_FALSE(r.series.events.empty());
+    EXPECT_EQ(r.series.events.back().text, "robot: the test's driver_lost");
+  }
+  {
+    // At the first step: an error naming the fault (there is no session to write).
+    SimulatedHumanSource source(human);
+    FaultingPlant plant(table1(), 0.0, robot::PlantFault::kRobotError);
+    o.plant = &plant;
+    try {
+      run_session(panda(), table1(), c, source, o);
+      ADD_FAILURE() << "no error";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "robot: the test's robot_error (before the session's first step)");
+    }
+    EXPECT_EQ(plant.applied, 0);
+  }
+  {
+    // A stale status only: the state is unknown, the supervisor stops, the session goes on.
+    SimulatedHumanSource source(human);
+    FaultingPlant plant(table1(), 0.1, robot::PlantFault::kStatusStale);
+    o.plant = &plant;
+    c.max_time_s = 0.3;
+    const SimResult r = run_session(panda(), table1(), c, source, o);
+    EXPECT_EQ(r.series.end_reason, EndReason::kTimeLimit);
+    EXPECT_EQ(r.series.events.front().text, "robot: the test's status_stale");
+    EXPECT_EQ(plant.applied, 300);
+  }
+  // A plant of its own only in real time.
+  SimulatedHumanSource source(human);
+  FaultingPlant plant(table1(), 1.0, robot::PlantFault::kDriverLost);
+  o.plant = &plant;
+  o.realtime = false;
+  EXPECT_THROW(run_session(panda(), table1(), c, source, o), std::invalid_argument);
 }
 
 TEST(SimRunner, IsDeterministic) {
