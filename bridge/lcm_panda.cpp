@@ -163,7 +163,11 @@ struct LcmPanda::Impl {
     // Anything on the command channel that is not our own command is someone else's.
     const bool decodes = bytes && lcmtypes::decode_checked(*bytes, heard).empty();
     std::lock_guard lock(mutex);
-    if (decodes && std::find(sent.begin(), sent.end(), heard.utime) != sent.end() && heard.utime != 0) return;
+    // Newest first: our own command loops back within a millisecond or two.
+    bool ours = false;
+    for (std::size_t k = 0; decodes && heard.utime != 0 && k < sent.size() && !ours; ++k)
+      ours = sent[(sent_next + sent.size() - 1 - k) % sent.size()] == heard.utime;
+    if (ours) return;
     ++stats.foreign_commands;
     if (!foreign) {
       foreign = true;
