@@ -132,10 +132,12 @@ DriverSimStats run_driver_sim(const robot::Model& model, const DriverSimParams& 
   for (std::int64_t k = 0; !stop.load(std::memory_order_relaxed); ++k) {
     std::this_thread::sleep_until(due);
     const auto now = Clock::now();
+    std::int64_t steps = 1;  // physics steps of this tick: more when the process fell behind
     if (now - due > 10 * tick) {
       const auto behind = (now - due) / tick;
       st.skipped_ticks += behind;
       due += behind * tick;
+      steps += behind;
     }
     due += tick;
     ++st.ticks;
@@ -193,18 +195,21 @@ DriverSimStats run_driver_sim(const robot::Model& model, const DriverSimParams& 
     fresh_history[static_cast<std::size_t>(k % 100)] = fresh;
 
     if (error) continue;
-    robot::Vector7d v;
-    if (p.mode == PandaControlMode::kVelocity) {
-      v = (desired.qd_radps + gain * (v_cmd - desired.qd_radps)).cwiseMax(-qd_max).cwiseMin(qd_max);
-    } else {
-      q_filtered += gain * (q_target - q_filtered);
-      v = ((q_filtered - desired.q_rad) / dt).cwiseMax(-qd_max).cwiseMin(qd_max);
+    // The arm moves on for the whole time elapsed, as a real one does while its driver stalls.
+    for (std::int64_t step = 0; step < steps; ++step) {
+      robot::Vector7d v;
+      if (p.mode == PandaControlMode::kVelocity) {
+        v = (desired.qd_radps + gain * (v_cmd - desired.qd_radps)).cwiseMax(-qd_max).cwiseMin(qd_max);
+      } else {
+        q_filtered += gain * (q_target - q_filtered);
+        v = ((q_filtered - desired.q_rad) / dt).cwiseMax(-qd_max).cwiseMin(qd_max);
+      }
+      desired.qdd_radps2 = (v - desired.qd_radps) / dt;
+      desired.qd_radps = v;
+      desired.q_rad = (desired.q_rad + v * dt).cwiseMax(model.limits.q_min_rad).cwiseMin(model.limits.q_max_rad);
+      tau = controller.torque(desired, panda.q_rad(), panda.qd_radps()).tau_Nm;
+      panda.step(tau, dt);
     }
-    desired.qdd_radps2 = (v - desired.qd_radps) / dt;
-    desired.qd_radps = v;
-    desired.q_rad = (desired.q_rad + v * dt).cwiseMax(model.limits.q_min_rad).cwiseMin(model.limits.q_max_rad);
-    tau = controller.torque(desired, q, qd).tau_Nm;
-    panda.step(tau, dt);
   }
   st.commands = inbox.received;
   st.undecodable = inbox.undecodable;

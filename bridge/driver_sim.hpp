@@ -24,7 +24,9 @@
 // follow, as the Panda's joint impedance controller makes the real arm follow it.
 //
 // Timing: ticks are scheduled on the steady clock; when the process falls more than 10 ticks
-// behind (paused, overloaded), the missed ticks are skipped and counted, not run in a burst.
+// behind (paused, overloaded), the missed ticks publish no status and are counted, but the arm
+// moves on through them (their physics steps run at once, on the command of then), as a real arm
+// does while its driver's process stalls.
 
 #include "bridge/panda_protocol.hpp"
 #include "robot/model.hpp"
@@ -52,7 +54,7 @@ struct DriverSimParams {
 
 struct DriverSimStats {
   std::int64_t ticks = 0;
-  std::int64_t skipped_ticks = 0;  ///< Ticks missed while more than 10 behind.
+  std::int64_t skipped_ticks = 0;  ///< Ticks missed while more than 10 behind: no status, but their physics run.
   std::int64_t commands = 0;       ///< Commands received (valid or not).
   std::int64_t undecodable = 0;    ///< Of them, did not decode.
   std::int64_t expired_ticks = 0;  ///< Ticks whose newest command was older than expire_s (or none yet).
