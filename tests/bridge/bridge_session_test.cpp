@@ -111,6 +111,5 @@ TEST(Bridge, AStatusThatComesLateStopsTheRobotAndItGoesOnWhenItReturns) {
   EXPECT_EQ(metrics["contacts_while_moving"], 0);
 }
 
-
 }  // namespace
 }  // namespace dynzone::bridge
