@@ -77,6 +77,7 @@ void LcmPandaParams::validate() const {
   in(lost_after_s, max_status_age_s, 10.0, "lost_after_s (at least max_status_age_s)");
   in(max_tracking_error_rad, 1e-3, 1.0, "max_tracking_error_rad");
   in(position_gain_per_s, 0.0, 200.0, "position_gain_per_s");
+  in(filter_lead_s, 0.0, 0.1, "filter_lead_s");
   if (mode != PandaControlMode::kVelocity && mode != PandaControlMode::kPosition)
     throw std::invalid_argument("the robot over LCM is commanded in velocity or position mode");
   if (status_channel.empty() || command_channel.empty() || status_channel == command_channel)
@@ -310,7 +311,8 @@ void LcmPanda::apply(const robot::JointState& reference, robot::PlantReading& re
     for (int i = 0; i < kJoints; ++i) {
       const double feedback = known ? m.params.position_gain_per_s * (reference.q_rad[i] - reading.measured.q_rad[i]) : 0.0;
       const double limit = m.model.limits.qd_max_radps[i];
-      c.joint_velocity[static_cast<std::size_t>(i)] = std::clamp(reference.qd_radps[i] + feedback, -limit, limit);
+      const double lead = m.params.filter_lead_s * reference.qdd_radps2[i];
+      c.joint_velocity[static_cast<std::size_t>(i)] = std::clamp(reference.qd_radps[i] + lead + feedback, -limit, limit);
     }
   } else {
     for (int i = 0; i < kJoints; ++i) c.joint_position[static_cast<std::size_t>(i)] = reference.q_rad[i];

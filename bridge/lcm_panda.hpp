@@ -4,9 +4,10 @@
 //
 // Every control step the session reads the newest PANDA_STATUS (measure(): if none has arrived
 // since the step before, it waits up to 0.5 ms for one, so that the command follows the status
-// closely) and publishes one PANDA_COMMAND (apply()): in velocity mode qd = qd_ref + K (q_ref − q), clamped to the joint
-// speed limits (the driver integrates it on the robot, after its 30 Hz low-pass); in position mode
-// q_ref. Commands are stamped with the wall clock (the driver's expiry compares wall clocks).
+// closely) and publishes one PANDA_COMMAND (apply()): in velocity mode qd = qd_ref + τ qdd_ref +
+// K (q_ref − q), clamped to the joint speed limits (the driver integrates it on the robot, after
+// its 30 Hz low-pass, whose time constant τ the command leads by); in position mode q_ref. Commands are stamped with the wall
+// clock (the driver's expiry compares wall clocks).
 //
 // Fail closed. A status is trusted only when it decodes with the checked decoder, has 7 joints and
 // finite numbers (others are counted and ignored). Then:
@@ -42,6 +43,13 @@ struct LcmPandaParams {
   double lost_after_s = 0.250;           ///< No status for this long: the driver is gone → the session ends.
   double max_tracking_error_rad = 0.10;  ///< Per joint, |q_ref − q|: further → the session ends.
   double position_gain_per_s = 20.0;     ///< K of the velocity command [1/s].
+  /// Velocity mode: the time constant of the driver's command filter, led away. drake-franka-driver
+  /// passes commands through libfranka's first-order low-pass (--low_pass_freq, 30 Hz by default),
+  /// whose output trails a ramp by τ = 1 / (2π f_c) = 5.3 ms; the velocity command leads by
+  /// + τ q̈_ref. Measured: tracking 2.0 mrad at worst instead of 6.5, joint 1's braking torque
+  /// 79 N m instead of 83–86 (in process 78). Position commands are not led: leading them by
+  /// + τ q̇_ref made the stops saturate three joints here (0.085 rad of error).
+  double filter_lead_s = 1.0 / (2.0 * 3.14159265358979323846 * 30.0);
 
   /// Throws std::invalid_argument naming the field out of range.
   void validate() const;

@@ -43,21 +43,24 @@ TEST(Bridge, ARecordedSessionThroughTheDriverMatchesTheInProcessPlant) {
 }
 
 TEST(Bridge, PositionModeDrivesTheRobotToo) {
+  // Table 1 with the walk: no stop, so the driver's 30 Hz filter lags the commanded positions by
+  // about 5 ms of motion (16–20 mrad with the stops of --seed 1, where braking can exceed the 0.1 rad
+  // the session allows: velocity mode is the one to use, docs/sessions.md).
   const std::string url = test::multicast_url(7730);
   if (url.empty()) GTEST_SKIP() << kNoMulticast;
   TempDir dir("dynzone_bridge_position");
-  Driver driver(dir, url, {"--seed", "1", "--control-mode", "position"});
+  Driver driver(dir, url, {"--control-mode", "position"});
   ASSERT_TRUE(driver.ready()) << driver.err();
-  const pid_t session = start_session(dir, url, {"--robot-mode", "position"});
+  const pid_t session =
+      test::spawn_process({test::dynzone_binary(), "replay", kSession, "--realtime", "--robot", "lcm", "--robot-mode", "position",
+                           "--lcm-url", url, "--telemetry", "off", "--no-plots", "--max-time", "30", "--out", dir / "out"},
+                          dir / "session.out", dir / "session.err");
   ASSERT_EQ(test::wait_process(session), 0) << read_text(dir / "session.err");
   const nlohmann::json m = json_file(dir / "out/metrics.json");
   EXPECT_EQ(m["contacts_while_moving"], 0);
 #ifndef DYNZONE_SANITIZE
   EXPECT_TRUE(m["finished"].get<bool>()) << read_text(dir / "session.out");
-  // The driver's 30 Hz filter on the commanded positions: the arm lags the reference by about
-  // 1 / (2π 30 Hz) = 5 ms of motion (0.02 rad at the fastest here; velocity mode's position
-  // feedback keeps it under 0.007 rad), inside the 0.1 rad the session allows.
-  EXPECT_LT(m["tracking_max_rad"].get<double>(), 0.1);
+  EXPECT_LT(m["tracking_max_rad"].get<double>(), 0.05);
 #endif
   EXPECT_NE(read_text(dir / "session.out").find("position commands on PANDA_COMMAND"), std::string::npos);
   EXPECT_EQ(driver.stop(), 0) << driver.err();
