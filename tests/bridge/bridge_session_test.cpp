@@ -9,9 +9,17 @@ namespace {
 
 using namespace test_support;
 
+// These sessions measure timing: under the sanitizers neither the session nor the driver keeps
+// 1 kHz (the oracle took 205 s under ASan, position mode fell 0.1 rad behind and ended itself).
+// The other bridge tests run the same code under ASan and TSan.
+[[maybe_unused]] constexpr const char* kNotUnderSanitizers = "a real-time timing test: the sanitizer builds cannot keep 1 kHz";
+
 // ---- the oracle -------------------------------------------------------------------------------
 
 TEST(Bridge, ARecordedSessionThroughTheDriverMatchesTheInProcessPlant) {
+#ifdef DYNZONE_SANITIZE
+  GTEST_SKIP() << kNotUnderSanitizers;
+#endif
   const std::string url = test::multicast_url(7721);
   if (url.empty()) GTEST_SKIP() << kNoMulticast;
   TempDir dir("dynzone_bridge_oracle");
@@ -26,16 +34,10 @@ TEST(Bridge, ARecordedSessionThroughTheDriverMatchesTheInProcessPlant) {
   const std::string both = local.out + "\n---- over LCM ----\n" + read_text(dir / "session.out");
   EXPECT_EQ(b["contacts_while_moving"], 0) << both;
   EXPECT_EQ(a["contacts_while_moving"], 0) << both;
-#ifdef DYNZONE_SANITIZE
-  // Under the sanitizers neither loop keeps 1 kHz: over LCM late cycles stop the robot (deadlines
-  // are enforced for a real robot), and the runs part.
-  EXPECT_NE(b["end_reason"], "robot_fault") << both;
-#else
   EXPECT_TRUE(b["finished"].get<bool>()) << both;
   EXPECT_EQ(b["end_reason"], "finished");
   EXPECT_NEAR(b["t_time_s"].get<double>(), a["t_time_s"].get<double>(), 2 * 0.005) << both;
   EXPECT_LE(std::abs(b["r_stops"].get<int>() - a["r_stops"].get<int>()), 1) << both;
-#endif
   EXPECT_NE(read_text(dir / "session.out").find("0 rejected"), std::string::npos);
   const int driver_code = driver.stop();
   EXPECT_EQ(driver_code, 0) << driver.err();
@@ -43,6 +45,9 @@ TEST(Bridge, ARecordedSessionThroughTheDriverMatchesTheInProcessPlant) {
 }
 
 TEST(Bridge, PositionModeDrivesTheRobotToo) {
+#ifdef DYNZONE_SANITIZE
+  GTEST_SKIP() << kNotUnderSanitizers;
+#endif
   // Table 1 with the walk: no stop, so the driver's 30 Hz filter lags the commanded positions by
   // about 5 ms of motion (16–20 mrad with the stops of --seed 1, where braking can exceed the 0.1 rad
   // the session allows: velocity mode is the one to use, docs/sessions.md).
@@ -58,15 +63,16 @@ TEST(Bridge, PositionModeDrivesTheRobotToo) {
   ASSERT_EQ(test::wait_process(session), 0) << read_text(dir / "session.err");
   const nlohmann::json m = json_file(dir / "out/metrics.json");
   EXPECT_EQ(m["contacts_while_moving"], 0);
-#ifndef DYNZONE_SANITIZE
   EXPECT_TRUE(m["finished"].get<bool>()) << read_text(dir / "session.out");
   EXPECT_LT(m["tracking_max_rad"].get<double>(), 0.05);
-#endif
   EXPECT_NE(read_text(dir / "session.out").find("position commands on PANDA_COMMAND"), std::string::npos);
   EXPECT_EQ(driver.stop(), 0) << driver.err();
 }
 
 TEST(Bridge, AStatusThatComesLateStopsTheRobotAndItGoesOnWhenItReturns) {
+#ifdef DYNZONE_SANITIZE
+  GTEST_SKIP() << kNotUnderSanitizers;
+#endif
   const std::string url = test::multicast_url(7724);
   if (url.empty()) GTEST_SKIP() << kNoMulticast;
   TempDir dir("dynzone_bridge_stale");
@@ -105,12 +111,10 @@ TEST(Bridge, AStatusThatComesLateStopsTheRobotAndItGoesOnWhenItReturns) {
   const nlohmann::json events = json_file(dir / "out/events.json");
   EXPECT_TRUE(any_event(events, "error", "robot: the newest status is")) << events.dump(1);
   const nlohmann::json metrics = json_file(dir / "out/metrics.json");
-#ifndef DYNZONE_SANITIZE  // there, late cycles may have stopped the robot already (see the oracle above)
   EXPECT_TRUE(any_event(events, "stop", "stop: input robot_invalid")) << events.dump(1);
   EXPECT_GE(metrics["stops_for_input"].get<int>(), 1);
   EXPECT_TRUE(any_event(events, "restart", "restart towards way point")) << events.dump(1);
   EXPECT_TRUE(metrics["finished"].get<bool>());
-#endif
   EXPECT_EQ(metrics["contacts_while_moving"], 0);
 }
 
