@@ -102,6 +102,10 @@ TEST(Driver, RejectsBadOptions) {
             std::string::npos);
   EXPECT_NE(run_cli({"robot", "driver", "--sim", "--lcm-url", "nonsense://x"}).err.find("cannot open the LCM bus 'nonsense://x'"),
             std::string::npos);
+  EXPECT_NE(run_cli({"robot", "driver", "--sim", "--lcm-url", "memq://", "--status-channel", "PANDA_COMMAND"}).err.find("two different"),
+            std::string::npos);
+  EXPECT_NE(run_cli({"robot", "driver", "--sim", "--lcm-url", "memq://", "--command-channel", "("}).err.find("cannot subscribe"),
+            std::string::npos);
 }
 
 // ---- fail closed across the wire ----------------------------------------------------------------
@@ -240,6 +244,10 @@ TEST(Bridge, SessionOptionsAreChecked) {
             std::string::npos);
   EXPECT_NE(err_of({"--robot", "lcm", "--realtime", "--max-status-age", "0"}).find("--max-status-age 0"), std::string::npos);
   EXPECT_NE(err_of({"--robot", "lcm", "--realtime", "--max-status-age", "0.01", "--robot-lost-after", "0.001"}).find("--robot-lost-after"),
+            std::string::npos);
+  EXPECT_NE(err_of({"--robot", "lcm", "--realtime", "--lcm-url", "memq://", "--status-channel", "PANDA_COMMAND"}).find("two different"),
+            std::string::npos);
+  EXPECT_NE(err_of({"--robot", "lcm", "--realtime", "--lcm-url", "memq://", "--command-channel", "("}).find("cannot subscribe"),
             std::string::npos);
   // Nobody on the bus: a named error within the 5 s wait, nothing run.
   const std::string none = err_of({"--robot", "lcm", "--realtime", "--lcm-url", "memq://"});
