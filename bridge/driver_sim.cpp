@@ -2,6 +2,7 @@
 
 #include "drake/lcmt_panda_command.hpp"
 #include "drake/lcmt_panda_status.hpp"
+#include "lcmtypes/channel.hpp"
 #include "lcmtypes/checked_decode.hpp"
 #include "perception/lcm_datagram.hpp"
 #include "robot/bullet_panda.hpp"
@@ -17,6 +18,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace dynzone::bridge {
@@ -82,8 +84,10 @@ void DriverSimParams::validate(const robot::Model& model) const {
   if (!(tick_s >= 1e-4 && tick_s <= 0.1)) throw std::invalid_argument("tick_s = " + std::to_string(tick_s) + " must be in [0.1, 100] ms");
   if (mode != PandaControlMode::kVelocity && mode != PandaControlMode::kPosition)
     throw std::invalid_argument("the simulated driver runs velocity or position mode");
-  if (status_channel.empty() || command_channel.empty() || status_channel == command_channel)
-    throw std::invalid_argument("the status and command channels must be two different, non-empty names");
+  for (const auto& [role, name] : {std::pair{"status", &status_channel}, std::pair{"command", &command_channel}})
+    if (const std::string why = lcmtypes::literal_channel_problem(*name); !why.empty())
+      throw std::invalid_argument(std::string("the ") + role + " " + why);
+  if (status_channel == command_channel) throw std::invalid_argument("the status and command channels must be two different names");
   for (int i = 0; i < kJoints; ++i)
     if (!(q0_rad[i] >= model.limits.q_min_rad[i] && q0_rad[i] <= model.limits.q_max_rad[i]))
       throw std::invalid_argument("the start position of joint " + std::to_string(i + 1) + ", " + std::to_string(q0_rad[i]) +

@@ -2,6 +2,7 @@
 
 #include "drake/lcmt_panda_command.hpp"
 #include "drake/lcmt_panda_status.hpp"
+#include "lcmtypes/channel.hpp"
 #include "lcmtypes/checked_decode.hpp"
 #include "perception/lcm_datagram.hpp"
 
@@ -18,6 +19,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace dynzone::bridge {
@@ -80,8 +82,10 @@ void LcmPandaParams::validate() const {
   in(filter_lead_s, 0.0, 0.1, "filter_lead_s");
   if (mode != PandaControlMode::kVelocity && mode != PandaControlMode::kPosition)
     throw std::invalid_argument("the robot over LCM is commanded in velocity or position mode");
-  if (status_channel.empty() || command_channel.empty() || status_channel == command_channel)
-    throw std::invalid_argument("the status and command channels must be two different, non-empty names");
+  for (const auto& [role, name] : {std::pair{"status", &status_channel}, std::pair{"command", &command_channel}})
+    if (const std::string why = lcmtypes::literal_channel_problem(*name); !why.empty())
+      throw std::invalid_argument(std::string("the ") + role + " " + why);
+  if (status_channel == command_channel) throw std::invalid_argument("the status and command channels must be two different names");
 }
 
 struct LcmPanda::Impl {

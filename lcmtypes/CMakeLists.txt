@@ -1,6 +1,7 @@
 # LCM message definitions (every .lcm file in this folder), turned into C++ headers by lcm-gen at
-# build time, plus checked decoders for untrusted bytes. Generated headers land in the build
-# tree under lcmtypes/cpp/<package>/<type>.hpp; nothing generated is committed.
+# build time, plus checked decoders for untrusted bytes and the check of a channel's name.
+# Generated headers land in the build tree under lcmtypes/cpp/<package>/<type>.hpp; nothing
+# generated is committed.
 find_program(LCM_GEN lcm-gen REQUIRED)
 
 # <package>/<type> of every message; the definition is lcmtypes/<package>_<type>.lcm.
@@ -32,7 +33,7 @@ add_custom_target(dynzone_lcmtypes_cpp DEPENDS ${lcm_headers})
 # The generated headers and the checked decoders. The headers need only lcm_coretypes.h (header
 # only); programs that open an LCM bus or log link PkgConfig::LCM themselves. SYSTEM: the
 # generated code is not ours to hold to our warning flags.
-add_library(dynzone_lcmtypes checked_decode.cpp)
+add_library(dynzone_lcmtypes checked_decode.cpp channel.cpp)
 add_dependencies(dynzone_lcmtypes dynzone_lcmtypes_cpp)
 target_include_directories(dynzone_lcmtypes SYSTEM PUBLIC ${lcm_cpp_dir} ${LCM_INCLUDE_DIRS})
 target_include_directories(dynzone_lcmtypes PUBLIC ${PROJECT_SOURCE_DIR})

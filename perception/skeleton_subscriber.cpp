@@ -1,5 +1,6 @@
 #include "perception/skeleton_subscriber.hpp"
 
+#include "lcmtypes/channel.hpp"
 #include "perception/lcm_datagram.hpp"
 #include "perception/skeleton_lcm.hpp"
 
@@ -70,12 +71,13 @@ struct SkeletonSubscriber::Impl {
 
 SkeletonSubscriber::SkeletonSubscriber(const std::string& lcm_url, const std::string& channel, const SkeletonLimits& limits) {
   limits.validate();
+  if (const std::string why = lcmtypes::literal_channel_problem(channel); !why.empty()) throw std::invalid_argument("the skeleton " + why);
   impl_ = std::make_unique<Impl>(lcm_url, limits);
   if (!impl_->bus.good()) throw std::runtime_error("cannot open the LCM bus '" + lcm_url + "'");
   impl_->newest.bodies.reserve(static_cast<size_t>(limits.max_bodies));
   impl_->decoded.bodies.reserve(static_cast<size_t>(limits.max_bodies));
   if (lcm_subscribe(impl_->bus.getUnderlyingLCM(), channel.c_str(), &Impl::on_message, impl_.get()) == nullptr)
-    throw std::invalid_argument("skeleton channel '" + channel + "' is not a channel liblcm can subscribe (a bad regular expression?)");
+    throw std::runtime_error("liblcm cannot subscribe the skeleton channel '" + channel + "'");
   impl_->thread = std::thread([impl = impl_.get()] { impl->run(); });
 }
 

@@ -36,7 +36,8 @@ class SkeletonSubscriber {
  public:
   /// Opens the bus at `lcm_url` (e.g. "udpm://239.255.76.67:7667?ttl=0", "file:///path?speed=1")
   /// and subscribes `channel`. Throws std::runtime_error naming the URL if LCM cannot open it,
-  /// std::invalid_argument for bad limits.
+  /// std::invalid_argument for bad limits or a channel that is not a literal name
+  /// (lcmtypes/channel.hpp).
   SkeletonSubscriber(const std::string& lcm_url, const std::string& channel, const SkeletonLimits& limits);
   ~SkeletonSubscriber();
   SkeletonSubscriber(const SkeletonSubscriber&) = delete;

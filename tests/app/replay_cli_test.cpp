@@ -350,6 +350,10 @@ TEST(Live, RejectsBadOptions) {
   const test::CliResult r = run_cli({"live", "--lcm-url", "nonsense://x", "--out", "/tmp/dynzone_live_bad"});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("nonsense://x"), std::string::npos) << r.err;
+  const test::CliResult channel = run_cli({"live", "--lcm-url", "memq://", "--channel", "HUMAN_*", "--out", "/tmp/dynzone_live_bad"});
+  EXPECT_EQ(channel.code, 1);
+  EXPECT_NE(channel.err.find("the skeleton channel 'HUMAN_*' is not a literal channel name: '*' at position 7"), std::string::npos)
+      << channel.err;
 }
 
 TEST(Replay, RealtimeEndsCleanlyOnSigint) {

@@ -104,7 +104,8 @@ TEST(Driver, RejectsBadOptions) {
             std::string::npos);
   EXPECT_NE(run_cli({"robot", "driver", "--sim", "--lcm-url", "memq://", "--status-channel", "PANDA_COMMAND"}).err.find("two different"),
             std::string::npos);
-  EXPECT_NE(run_cli({"robot", "driver", "--sim", "--lcm-url", "memq://", "--command-channel", "("}).err.find("cannot subscribe"),
+  EXPECT_NE(run_cli({"robot", "driver", "--sim", "--lcm-url", "memq://", "--command-channel", "("})
+                .err.find("the command channel '(' is not a literal channel name"),
             std::string::npos);
 }
 
@@ -247,7 +248,8 @@ TEST(Bridge, SessionOptionsAreChecked) {
             std::string::npos);
   EXPECT_NE(err_of({"--robot", "lcm", "--realtime", "--lcm-url", "memq://", "--status-channel", "PANDA_COMMAND"}).find("two different"),
             std::string::npos);
-  EXPECT_NE(err_of({"--robot", "lcm", "--realtime", "--lcm-url", "memq://", "--command-channel", "("}).find("cannot subscribe"),
+  EXPECT_NE(err_of({"--robot", "lcm", "--realtime", "--lcm-url", "memq://", "--command-channel", "("})
+                .find("the command channel '(' is not a literal channel name"),
             std::string::npos);
   // Nobody on the bus: a named error within the 5 s wait, nothing run.
   const std::string none = err_of({"--robot", "lcm", "--realtime", "--lcm-url", "memq://"});

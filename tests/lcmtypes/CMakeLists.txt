@@ -1,4 +1,5 @@
 dynzone_add_test(lcmtypes_checked_decode_test SOURCES checked_decode_test.cpp LIBS dynzone_lcmtypes)
+dynzone_add_test(lcmtypes_channel_test SOURCES channel_test.cpp LIBS dynzone_lcmtypes)
 
 # The Java classes lcm-spy uses must carry the same fingerprints as the C++ types (and Drake's).
 if(TARGET dynzone_lcmtypes_jar)
