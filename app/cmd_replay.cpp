@@ -332,7 +332,7 @@ void add_replay_commands(CLI::App& app) {
     // Ctrl-C or SIGTERM ends the session at the next cycle; what ran so far is written.
     options.interrupt = &catch_interrupts();
     sim::SimResult result = sim::run_session(model, task, s.config, human, options);
-    observer.finish();
+    observer.finish(result.metrics);
     print_telemetry(publisher.get(), url);
     finish_outputs(model, result, s.info, s.config, task, ro->session.out, !ro->session.no_plots, ro->session.video, live_video.get());
     if (result.series.end_reason == sim::EndReason::kInterrupted) std::printf("(interrupted: the outputs cover the session so far)\n");
@@ -397,7 +397,7 @@ void add_replay_commands(CLI::App& app) {
     options.plant = plant.get();
     options.interrupt = &catch_interrupts();
     sim::SimResult result = sim::run_session(model, task, s.config, human, options);
-    observer.finish();
+    observer.finish(result.metrics);
     const perception::SubscriberStats st = subscriber.stats();
     std::printf("skeletons: %lld received, %lld used, %lld did not decode, %lld rejected, %lld in an unknown frame%s%s\n",
                 static_cast<long long>(st.received), static_cast<long long>(human.lists_used()), static_cast<long long>(st.decode_errors),

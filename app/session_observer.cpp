@@ -31,23 +31,20 @@ void SessionTelemetry::on_cycle(const Cycle& c) {
     publisher_->publish_cycle(s);
   }
   telemetry::MetricsSnapshot& m = metrics_;
-  ++m.cycles;
+  const sim::MetricsAccumulator& a = c.metrics;
   m.utime_us = utime;
   m.t_task_s = t;
-  if (c.out.stop_engaged) ++m.num_stops;
-  if (c.out.status == safety::CycleStatus::kDeadlineMissed) ++m.deadline_misses;
-  m.cycle_lateness_max_s = std::max(m.cycle_lateness_max_s, c.out.late_s);
-  t_stop_sq_ += c.out.t_stop_s * c.out.t_stop_s;
-  for (int z = 0; z < robot::kNumCapsules; ++z) r_sq_[z] += c.out.zones[z].r_sz_m * c.out.zones[z].r_sz_m;
-  const bool active = c.measured.qd_radps.norm() >= 1e-3;
-  if (!active) ++idle_cycles_;
-  if (sim::human_in_workspace(c.human.input.capsules, sim::MetricsParams{}.r_ws_m)) {
-    ++ws_cycles_;
-    if (active) ++ws_active_cycles_;
-  }
+  m.cycles = a.cycles();
+  m.num_stops = a.stops();
+  m.deadline_misses = a.deadline_misses();
+  m.cycle_lateness_max_s = a.late_max_s();
   if (on_cycle_hook) on_cycle_hook(c);
   if (t >= next_metrics_s_) {
     next_metrics_s_ += 1.0;
+    m.r_idle_pct = a.r_idle_pct();
+    m.c_act_ws_pct = a.c_act_ws_pct();
+    m.t_stop_rms_s = a.t_stop_rms_s();
+    m.r_sz_rms_m = a.r_sz_rms_m();
     publish_metrics();
   }
 }
@@ -58,17 +55,18 @@ void SessionTelemetry::on_event(const sim::SessionEvent& e) {
 }
 
 void SessionTelemetry::publish_metrics() {
-  telemetry::MetricsSnapshot& m = metrics_;
-  const double n = static_cast<double>(std::max<std::int64_t>(m.cycles, 1));
-  m.r_idle_pct = 100.0 * static_cast<double>(idle_cycles_) / n;
-  m.c_act_ws_pct = ws_cycles_ > 0 ? 100.0 * static_cast<double>(ws_active_cycles_) / static_cast<double>(ws_cycles_) : std::nan("");
-  m.t_stop_rms_s = std::sqrt(t_stop_sq_ / n);
-  for (int z = 0; z < robot::kNumCapsules; ++z) m.r_sz_rms_m[z] = std::sqrt(r_sq_[z] / n);
-  if (inputs_rejected) m.inputs_rejected = inputs_rejected();
-  if (publisher_) publisher_->publish_metrics(m);
+  if (inputs_rejected) metrics_.inputs_rejected = inputs_rejected();
+  if (publisher_) publisher_->publish_metrics(metrics_);
 }
 
-void SessionTelemetry::finish() {
+void SessionTelemetry::finish(const sim::SimMetrics& final_metrics) {
+  telemetry::MetricsSnapshot& m = metrics_;
+  m.t_task_s = final_metrics.t_time_s;
+  m.r_idle_pct = final_metrics.r_idle_pct;
+  m.c_act_ws_pct = final_metrics.c_act_ws_pct;
+  m.num_stops = final_metrics.r_stops;
+  m.t_stop_rms_s = final_metrics.t_stop_rms_s;
+  m.r_sz_rms_m = final_metrics.r_sz_rms_m;
   publish_metrics();
   if (publisher_) publisher_->close();
 }

@@ -2,8 +2,9 @@
 // The observer `replay` and `live` attach to the session runner: every cycle goes to LCM telemetry
 // (telemetry/telemetry.hpp) and, with --video in real time, to the overlay renderer; events go to
 // telemetry and, in live sessions, to the terminal; running metrics are published about once a
-// second of session time and at the end. Nothing here blocks the session loop: telemetry and the
-// renderer queue and drop.
+// second of session time and at the end — the session's own running metrics
+// (sim::MetricsAccumulator), the figures metrics.json ends with. Nothing here blocks the session
+// loop: telemetry and the renderer queue and drop.
 
 #include "sim/sim_runner.hpp"
 #include "telemetry/telemetry.hpp"
@@ -25,8 +26,9 @@ class SessionTelemetry final : public sim::SessionObserver {
   /// Input messages rejected so far by the human source, reported in the metrics.
   std::function<std::int64_t()> inputs_rejected;
 
-  /// Publishes the final metrics and closes the publisher (waits for its queue to drain).
-  void finish();
+  /// Publishes the session's final metrics (those of metrics.json) and closes the publisher
+  /// (waits for its queue to drain).
+  void finish(const sim::SimMetrics& final_metrics);
 
   [[nodiscard]] const telemetry::MetricsSnapshot& metrics() const { return metrics_; }
 
@@ -38,9 +40,6 @@ class SessionTelemetry final : public sim::SessionObserver {
   bool print_events_;
   telemetry::CycleSnapshot snapshot_;
   telemetry::MetricsSnapshot metrics_;
-  double t_stop_sq_ = 0.0;
-  std::array<double, robot::kNumCapsules> r_sq_{};
-  std::int64_t idle_cycles_ = 0, ws_cycles_ = 0, ws_active_cycles_ = 0;
   double next_metrics_s_ = 1.0;
 };
 

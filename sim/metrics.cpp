@@ -85,83 +85,144 @@ double min_surface_distance_m(const robot::RobotCapsules& robot, const safety::H
   return d;
 }
 
-SimMetrics compute_metrics(const TimeSeries& series, const MetricsParams& params) {
-  params.validate();
-  if (series.control.empty() || series.cycles.empty()) throw std::invalid_argument("compute_metrics: the time series is empty");
-  SimMetrics m;
-  m.finished = series.finished;
-  m.end_reason = series.end_reason;
-  m.t_time_s = series.t_end_s;
+MetricsAccumulator::MetricsAccumulator(const MetricsParams& params, double dt_s) : params_(params), dt_s_(dt_s) {
+  params_.validate();
+  if (!(dt_s > 0.0) || !std::isfinite(dt_s))
+    throw std::invalid_argument("the control step dt_s = " + std::to_string(dt_s) + " must be > 0");
+  m_.min_distance_m = std::numeric_limits<double>::infinity();
+  m_.contact_qd_max_radps = kNaN;
+}
 
-  const std::vector<Interval> braking = braking_intervals(series), standstill = standstill_intervals(series);
-  m.r_stops = static_cast<int>(braking.size());
-  m.tau_stop_max_Nm.setConstant(braking.empty() ? kNaN : 0.0);
+void MetricsAccumulator::reserve(long cycles, int steps_per_cycle) {
+  late_ms_.reserve(static_cast<std::size_t>(std::max(cycles, 0L)));
+  m_.waypoint_times_s.reserve(64);
+  waiting_.reserve(static_cast<std::size_t>(std::max(steps_per_cycle, 1)) + 1);
+}
 
-  long samples = 0, idle = 0, in_ws = 0, in_ws_active = 0;
-  double tracking_sq = 0.0;
-  bool moving_contact_before = false, fast_contact_before = false, too_fast_before = false;
-  m.min_distance_m = std::numeric_limits<double>::infinity();
-  m.contact_qd_max_radps = kNaN;
-  // Braking and standstill intervals are in time order and do not overlap (a stop ends before the
-  // next begins): one cursor each.
-  size_t next_brake = 0, next_still = 0;
-  for (const ControlSample& s : series.control) {
-    if (s.t_s >= series.t_end_s) break;
-    ++samples;
-    const double qd_norm = s.qd_radps.norm();
-    const bool active = qd_norm >= params.idle_threshold_radps;
-    idle += !active;
-    in_ws += s.human_in_workspace;
-    in_ws_active += s.human_in_workspace && active;
-    const robot::Vector7d e = s.q_rad - s.q_ref_rad;
-    tracking_sq += e.squaredNorm();
-    m.tracking_max_rad = std::max(m.tracking_max_rad, e.cwiseAbs().maxCoeff());
-    m.tracking_max_m = std::max(m.tracking_max_m, s.tracking_error_m);
-    m.tau_clamped_steps += s.tau_clamped;
-    m.min_distance_m = std::min(m.min_distance_m, s.min_distance_m);
-    m.human_fastest_mps = std::max(m.human_fastest_mps, s.human_speed_mps);
-    m.human_too_fast_events += s.human_too_fast && !too_fast_before;
-    too_fast_before = s.human_too_fast;
-    while (next_still < standstill.size() && s.t_s >= standstill[next_still].end_s) ++next_still;
-    const bool at_standstill = next_still < standstill.size() && standstill[next_still].contains(s.t_s);
-    const bool contact = s.min_distance_m <= 0.0;
-    if (contact) m.contact_qd_max_radps = std::isnan(m.contact_qd_max_radps) ? qd_norm : std::max(m.contact_qd_max_radps, qd_norm);
-    const bool moving_contact = contact && !at_standstill, fast_contact = contact && active;
-    if (moving_contact && !moving_contact_before) {
-      if (s.human_too_fast)
-        ++m.contacts_fast_human;
-      else
-        ++m.contacts_while_moving;
-    }
-    m.contacts_above_idle_speed += fast_contact && !fast_contact_before;
-    moving_contact_before = moving_contact;
-    fast_contact_before = fast_contact;
-    while (next_brake < braking.size() && s.t_s >= braking[next_brake].end_s) ++next_brake;
-    if (next_brake < braking.size() && braking[next_brake].contains(s.t_s))
-      m.tau_stop_max_Nm = m.tau_stop_max_Nm.cwiseMax(s.tau_Nm.cwiseAbs());
+void MetricsAccumulator::add_cycle(const CycleSample& c) {
+  // The samples before this cycle are decided now: no later cycle can engage a stop or a restart
+  // at their time.
+  std::size_t decided = 0;
+  while (decided < waiting_.size() && waiting_[decided].t_s < c.t_s) count(waiting_[decided++]);
+  waiting_.erase(waiting_.begin(), waiting_.begin() + static_cast<long>(decided));
+
+  if (have_cycle_) {
+    count_cycle_rms(newest_);
+    count_cycle_late(newest_, m_, late_ms_);
+  } else {
+    target_ = c.target_waypoint;
   }
-  if (samples == 0) throw std::invalid_argument("compute_metrics: no control sample before T-TIME");
-  m.r_idle_pct = 100.0 * static_cast<double>(idle) / static_cast<double>(samples);
-  m.c_act_ws_pct = in_ws > 0 ? 100.0 * static_cast<double>(in_ws_active) / static_cast<double>(in_ws) : kNaN;
-  m.human_in_workspace_s = static_cast<double>(in_ws) * series.dt_s;
-  m.tracking_rms_rad = std::sqrt(tracking_sq / (static_cast<double>(samples) * robot::kNumJoints));
+  have_cycle_ = true;
+  newest_ = c;
+  ++cycles_;
+  late_max_s_ = std::max(late_max_s_, c.late_s);
+  deadline_misses_ += c.status == safety::CycleStatus::kDeadlineMissed;
+  if (c.target_waypoint != target_) {
+    m_.waypoint_times_s.push_back(c.t_s);
+    target_ = c.target_waypoint;
+  }
+  if (c.stop_engaged) {
+    ++stops_;
+    any_stop_ = true;
+    brake_begin_s_ = c.stop_start_s;
+    brake_end_s_ = c.stop_start_s + c.stop_duration_s;
+    restart_s_ = std::numeric_limits<double>::infinity();
+  }
+  if (c.restart_engaged && any_stop_) restart_s_ = c.t_s;
+}
 
-  std::vector<double> late_ms;
-  late_ms.reserve(series.cycles.size());
-  for (const CycleSample& c : series.cycles) {
-    if (c.t_s >= series.t_end_s && series.finished) break;
-    late_ms.push_back(1e3 * c.late_s);
-    if (!c.stop_engaged) continue;
-    if (c.status == safety::CycleStatus::kDeadlineMissed)
-      ++m.stops_for_deadline;
-    else if (safety::forces_stop(c.status))
-      ++m.stops_for_input;
+void MetricsAccumulator::add_sample(const ControlSample& s) { waiting_.push_back(s); }
+
+void MetricsAccumulator::count(const ControlSample& s) {
+  SimMetrics& m = m_;
+  ++samples_;
+  const double qd_norm = s.qd_radps.norm();
+  const bool active = qd_norm >= params_.idle_threshold_radps;
+  idle_ += !active;
+  in_ws_ += s.human_in_workspace;
+  in_ws_active_ += s.human_in_workspace && active;
+  const robot::Vector7d e = s.q_rad - s.q_ref_rad;
+  tracking_sq_ += e.squaredNorm();
+  m.tracking_max_rad = std::max(m.tracking_max_rad, e.cwiseAbs().maxCoeff());
+  m.tracking_max_m = std::max(m.tracking_max_m, s.tracking_error_m);
+  m.tau_clamped_steps += s.tau_clamped;
+  m.min_distance_m = std::min(m.min_distance_m, s.min_distance_m);
+  m.human_fastest_mps = std::max(m.human_fastest_mps, s.human_speed_mps);
+  m.human_too_fast_events += s.human_too_fast && !too_fast_before_;
+  too_fast_before_ = s.human_too_fast;
+  const bool at_standstill = any_stop_ && s.t_s >= brake_end_s_ && s.t_s < std::max(brake_end_s_, restart_s_);
+  const bool contact = s.min_distance_m <= 0.0;
+  if (contact) m.contact_qd_max_radps = std::isnan(m.contact_qd_max_radps) ? qd_norm : std::max(m.contact_qd_max_radps, qd_norm);
+  const bool moving_contact = contact && !at_standstill, fast_contact = contact && active;
+  if (moving_contact && !moving_contact_before_) {
+    if (s.human_too_fast)
+      ++m.contacts_fast_human;
     else
-      ++m.stops_for_person;
+      ++m.contacts_while_moving;
   }
+  m.contacts_above_idle_speed += fast_contact && !fast_contact_before_;
+  moving_contact_before_ = moving_contact;
+  fast_contact_before_ = fast_contact;
+  if (any_stop_ && s.t_s >= brake_begin_s_ && s.t_s < brake_end_s_) m.tau_stop_max_Nm = m.tau_stop_max_Nm.cwiseMax(s.tau_Nm.cwiseAbs());
+}
+
+void MetricsAccumulator::count_cycle_rms(const CycleSample& c) {
+  ++rms_cycles_;
+  t_stop_sq_ += c.t_stop_s * c.t_stop_s;
+  for (int k = 0; k < robot::kNumCapsules; ++k) r_sq_[k] += c.r_sz_m[k] * c.r_sz_m[k];
+}
+
+void MetricsAccumulator::count_cycle_late(const CycleSample& c, SimMetrics& m, std::vector<double>& late_ms) const {
+  late_ms.push_back(1e3 * c.late_s);
+  if (!c.stop_engaged) return;
+  if (c.status == safety::CycleStatus::kDeadlineMissed)
+    ++m.stops_for_deadline;
+  else if (safety::forces_stop(c.status))
+    ++m.stops_for_input;
+  else
+    ++m.stops_for_person;
+}
+
+double MetricsAccumulator::r_idle_pct() const {
+  return samples_ > 0 ? 100.0 * static_cast<double>(idle_) / static_cast<double>(samples_) : 0.0;
+}
+
+double MetricsAccumulator::c_act_ws_pct() const {
+  return in_ws_ > 0 ? 100.0 * static_cast<double>(in_ws_active_) / static_cast<double>(in_ws_) : kNaN;
+}
+
+double MetricsAccumulator::t_stop_rms_s() const { return std::sqrt(t_stop_sq_ / static_cast<double>(std::max(rms_cycles_, 1L))); }
+
+std::array<double, robot::kNumCapsules> MetricsAccumulator::r_sz_rms_m() const {
+  std::array<double, robot::kNumCapsules> r{};
+  for (int k = 0; k < robot::kNumCapsules; ++k) r[k] = std::sqrt(r_sq_[k] / static_cast<double>(std::max(rms_cycles_, 1L)));
+  return r;
+}
+
+SimMetrics MetricsAccumulator::finish(double t_end_s, EndReason reason) const {
+  if (!have_cycle_) throw std::invalid_argument("session metrics: no supervisor cycle");
+  MetricsAccumulator a = *this;  // once, at the end: the copy leaves the running figures as they were
+  for (const ControlSample& s : a.waiting_)
+    if (s.t_s < t_end_s) a.count(s);
+  const bool finished = reason == EndReason::kFinished;
+  if (a.newest_.t_s < t_end_s) a.count_cycle_rms(a.newest_);
+  if (!(a.newest_.t_s >= t_end_s && finished)) a.count_cycle_late(a.newest_, a.m_, a.late_ms_);
+  if (a.samples_ == 0) throw std::invalid_argument("session metrics: no control sample before T-TIME");
+
+  SimMetrics m = std::move(a.m_);
+  m.finished = finished;
+  m.end_reason = reason;
+  m.t_time_s = t_end_s;
+  m.r_stops = a.stops_;
+  if (!a.any_stop_) m.tau_stop_max_Nm.setConstant(kNaN);
+  m.r_idle_pct = a.r_idle_pct();
+  m.c_act_ws_pct = a.c_act_ws_pct();
+  m.human_in_workspace_s = static_cast<double>(a.in_ws_) * dt_s_;
+  m.tracking_rms_rad = std::sqrt(a.tracking_sq_ / (static_cast<double>(a.samples_) * robot::kNumJoints));
+  std::vector<double>& late_ms = a.late_ms_;
   if (!late_ms.empty()) {
     auto percentile = [&](double p) {
-      const size_t k = static_cast<size_t>(std::floor(p * static_cast<double>(late_ms.size() - 1)));
+      const auto k = static_cast<std::size_t>(std::floor(p * static_cast<double>(late_ms.size() - 1)));
       std::nth_element(late_ms.begin(), late_ms.begin() + static_cast<long>(k), late_ms.end());
       return late_ms[k];
     };
@@ -170,26 +231,23 @@ SimMetrics compute_metrics(const TimeSeries& series, const MetricsParams& params
     m.late_p50_ms = percentile(0.5);
   }
   m.stops_per_min = m.t_time_s > 0.0 ? 60.0 * m.r_stops / m.t_time_s : 0.0;
-
-  long cycles = 0;
-  double t_stop_sq = 0.0;
-  std::array<double, robot::kNumCapsules> r_sq{};
-  int target = series.cycles.front().target_waypoint;
-  for (const CycleSample& c : series.cycles) {
-    if (c.target_waypoint != target) {
-      m.waypoint_times_s.push_back(c.t_s);
-      target = c.target_waypoint;
-    }
-    if (c.t_s >= series.t_end_s) break;
-    ++cycles;
-    t_stop_sq += c.t_stop_s * c.t_stop_s;
-    for (int k = 0; k < robot::kNumCapsules; ++k) r_sq[k] += c.r_sz_m[k] * c.r_sz_m[k];
-  }
-  if (series.finished) m.waypoint_times_s.push_back(series.t_end_s);
-  const double n = static_cast<double>(std::max(cycles, 1L));
-  m.t_stop_rms_s = std::sqrt(t_stop_sq / n);
-  for (int k = 0; k < robot::kNumCapsules; ++k) m.r_sz_rms_m[k] = std::sqrt(r_sq[k] / n);
+  m.t_stop_rms_s = a.t_stop_rms_s();
+  m.r_sz_rms_m = a.r_sz_rms_m();
+  if (finished) m.waypoint_times_s.push_back(t_end_s);
   return m;
+}
+
+SimMetrics compute_metrics(const TimeSeries& series, const MetricsParams& params) {
+  MetricsAccumulator a(params, series.dt_s);
+  a.reserve(static_cast<long>(series.cycles.size()), 1);
+  std::size_t next_sample = 0;
+  for (const CycleSample& c : series.cycles) {
+    for (; next_sample < series.control.size() && series.control[next_sample].t_s < c.t_s; ++next_sample)
+      a.add_sample(series.control[next_sample]);
+    a.add_cycle(c);
+  }
+  for (; next_sample < series.control.size(); ++next_sample) a.add_sample(series.control[next_sample]);
+  return a.finish(series.t_end_s, series.end_reason);
 }
 
 const char* to_string(EventKind kind) {

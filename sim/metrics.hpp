@@ -171,7 +171,74 @@ struct SimMetrics {
   std::vector<double> waypoint_times_s;
 };
 
-/// Throws std::invalid_argument for bad params or an empty series.
+/// The metrics of a session, accumulated while it runs: the one computation of every figure
+/// above, for metrics.json, the session's summary and live telemetry alike.
+///
+/// Feed the cycles in time order and the control samples in time order, each sample before any
+/// cycle later than it (the order a session produces them in, late cycles included). A sample
+/// counts once the first cycle after its time has arrived (a stop or restart engaged at a cycle
+/// decides whether the samples from then on brake or stand still);
+/// the samples at or after T-TIME never count, nor does the final cycle's stop time or, for a
+/// finished task, its lateness (the definitions above). Per sample and per cycle the work is
+/// constant and nothing is allocated once reserve() has taken room for the session's cycles (the
+/// lateness of each, 8 bytes, for the exact percentiles) and for the samples that wait for their
+/// cycle (one cycle's worth, more only behind cycles injected late on the simulated clock).
+class MetricsAccumulator {
+ public:
+  /// Throws std::invalid_argument for bad params or a step dt_s that is not > 0.
+  MetricsAccumulator(const MetricsParams& params, double dt_s);
+
+  /// Room for `cycles` cycles' lateness and for the samples of one cycle of `steps_per_cycle`.
+  void reserve(long cycles, int steps_per_cycle);
+  void add_cycle(const CycleSample& cycle);
+  void add_sample(const ControlSample& sample);
+
+  /// The metrics of the session that ended at T-TIME t_end_s (the final cycle's time, or the step
+  /// a robot fault ended it at) for `reason`. Throws std::invalid_argument when no cycle or no
+  /// sample before t_end_s was added. The accumulator is left as it was.
+  [[nodiscard]] SimMetrics finish(double t_end_s, EndReason reason) const;
+
+  // Running figures over what counts so far (the samples up to the newest cycle; every cycle
+  // but the newest for the stop time and zone radii), for telemetry while the session runs.
+  [[nodiscard]] long cycles() const { return cycles_; }
+  [[nodiscard]] int stops() const { return stops_; }
+  [[nodiscard]] long deadline_misses() const { return deadline_misses_; }
+  [[nodiscard]] double late_max_s() const { return late_max_s_; }
+  [[nodiscard]] double r_idle_pct() const;
+  [[nodiscard]] double c_act_ws_pct() const;  ///< NaN until the human entered the workspace.
+  [[nodiscard]] double t_stop_rms_s() const;
+  [[nodiscard]] std::array<double, robot::kNumCapsules> r_sz_rms_m() const;
+
+ private:
+  void count(const ControlSample& s);
+  void count_cycle_rms(const CycleSample& c);
+  void count_cycle_late(const CycleSample& c, SimMetrics& m, std::vector<double>& late_ms) const;
+
+  MetricsParams params_;
+  double dt_s_;
+  std::vector<ControlSample> waiting_;  ///< Samples not yet decided: at or after the newest cycle's time.
+  bool have_cycle_ = false;
+  CycleSample newest_;  ///< The newest cycle, counted for its stop time once the next arrives.
+  SimMetrics m_;        ///< What counts so far, in the fields that accumulate.
+  std::vector<double> late_ms_;
+  long cycles_ = 0, rms_cycles_ = 0, deadline_misses_ = 0;
+  int stops_ = 0;
+  double late_max_s_ = 0.0;
+  double t_stop_sq_ = 0.0;
+  std::array<double, robot::kNumCapsules> r_sq_{};
+  int target_ = 0;
+  // The newest stop engaged: braking [brake_begin_s_, brake_end_s_), standstill from then until
+  // the restart (infinity until one is engaged).
+  double brake_begin_s_ = 0.0, brake_end_s_ = 0.0, restart_s_ = 0.0;
+  bool any_stop_ = false;
+  long samples_ = 0, idle_ = 0, in_ws_ = 0, in_ws_active_ = 0;
+  double tracking_sq_ = 0.0;
+  bool moving_contact_before_ = false, fast_contact_before_ = false, too_fast_before_ = false;
+};
+
+/// The metrics of a whole series: its cycles and samples through a MetricsAccumulator, ended at
+/// series.t_end_s for series.end_reason. Throws std::invalid_argument for bad params or a series
+/// without a cycle or a sample before T-TIME.
 SimMetrics compute_metrics(const TimeSeries& series, const MetricsParams& params);
 
 /// True when a human capsule overlaps the workspace cylinder of radius r_ws_m (see the top).

@@ -223,6 +223,8 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
   series.cycles.reserve(static_cast<size_t>(reserved_steps / per_cycle + 2));
   const double source_end_s = human.end_time_s();
   EventTracker events(config.supervisor);
+  MetricsAccumulator metrics(config.metrics, config.dt_s);
+  metrics.reserve(static_cast<long>(series.cycles.capacity()), per_cycle);
 
   HumanObservation observed;
   robot::PlantReading reading;
@@ -299,12 +301,13 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
       c.min_distance_m = out.check.min_distance_m;
       c.zone_clearance_m = out.check.zone_clearance_m;
       series.cycles.push_back(c);
+      metrics.add_cycle(c);
 
       ref = supervisor.reference(t);
       const size_t n_events = series.events.size();
       events.on_cycle(out, observed, series.events);
       if (options.observer) {
-        options.observer->on_cycle({out, measured, ref, reading.tau_Nm, observed});
+        options.observer->on_cycle({out, measured, ref, reading.tau_Nm, observed, metrics});
         for (size_t e = n_events; e < series.events.size(); ++e) options.observer->on_event(series.events[e]);
       }
       EndReason reason = EndReason::kFinished;
@@ -356,10 +359,11 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
       s.human_heading_rad = kNaN;
     }
     series.control.push_back(s);
+    metrics.add_sample(s);
   }
   if (series.cycles.empty() && series.end_reason == EndReason::kRobotFault)
     throw std::runtime_error("robot: " + plant.describe_fault() + " (before the session's first step)");
-  result.metrics = compute_metrics(series, config.metrics);
+  result.metrics = metrics.finish(series.t_end_s, series.end_reason);
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_begin).count();
   return result;
 }

@@ -76,6 +76,7 @@ class SessionObserver {
     const robot::JointState& reference;  ///< The reference at the cycle time.
     const robot::Vector7d& tau_Nm;       ///< The joint torque of the last control step (commanded in process, measured over LCM).
     const HumanObservation& human;
+    const MetricsAccumulator& metrics;  ///< The session's running metrics, this cycle included.
   };
   virtual ~SessionObserver() = default;
   virtual void on_cycle(const Cycle& cycle) = 0;

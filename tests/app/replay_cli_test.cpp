@@ -8,6 +8,7 @@
 //    (stale input: stop), skeletons arriving let the robot go; and SIGINT keeps the outputs.
 #include "calibration/calibration_file.hpp"
 #include "hrc/event_t.hpp"
+#include "hrc/metrics_t.hpp"
 #include "lcmtypes/checked_decode.hpp"
 #include "perception/event_log.hpp"
 #include "perception/skeleton_lcm.hpp"
@@ -65,6 +66,25 @@ TEST(Replay, WritesItsOutputsAndTelemetryAgreesWithThem) {
   EXPECT_EQ(channels.at("HUMAN_CAPSULES"), cycles);
   EXPECT_EQ(channels.at("SAFETY_EVENTS"), static_cast<int>(events.size()));
   EXPECT_GE(channels.at("SESSION_METRICS"), 10);
+  // The last SESSION_METRICS are metrics.json's figures, bit for bit (one accumulator for both).
+  const std::vector<std::uint8_t> bytes = perception::read_file_bytes(telemetry);
+  perception::LogReader reader(bytes);
+  hrc::metrics_t last;
+  int decoded = 0;
+  while (auto e = reader.next())
+    if (e->channel == "SESSION_METRICS") {
+      ASSERT_EQ(lcmtypes::decode_checked(e->data, last), "");
+      ++decoded;
+    }
+  ASSERT_GT(decoded, 0);
+  EXPECT_EQ(last.t_task_s, metrics["t_time_s"].get<double>());
+  EXPECT_EQ(last.r_idle_percent, metrics["r_idle_pct"].get<double>());
+  EXPECT_EQ(last.c_act_ws_percent, metrics["c_act_ws_pct"].get<double>());
+  EXPECT_EQ(last.num_stops, metrics["r_stops"].get<int>());
+  EXPECT_EQ(last.t_stop_rms_s, metrics["t_stop_rms_s"].get<double>());
+  ASSERT_EQ(last.num_zones, 4);
+  for (int z = 0; z < 4; ++z) EXPECT_EQ(last.r_sz_rms_m[z], metrics["r_sz_rms_m"][z].get<double>()) << z;
+  EXPECT_EQ(last.cycles, cycles);
   // The video covers the session at 30 fps, and a still of the closest approach exists.
   EXPECT_TRUE(std::filesystem::file_size(dir / "out/session.mp4") > 10000);
   EXPECT_NE(r.out.find("(" + std::to_string(static_cast<int>(std::floor(metrics["t_time_s"].get<double>() * 30)) + 1) + " frames"),

@@ -1,6 +1,10 @@
-// The metrics on hand-made time series whose answers are known by construction, the workspace
-// and distance helpers on hand-placed capsules, and metrics.json's round trip.
+// The metrics on hand-made time series whose answers are known by construction; the running
+// accumulator against the batch computation (tests/sim/batch_metrics.hpp) on seeded random
+// series with stops, restarts, contacts, late cycles and every way to end; the workspace and
+// distance helpers on hand-placed capsules; and metrics.json's round trip.
 #include "sim/metrics.hpp"
+
+#include "tests/sim/batch_metrics.hpp"
 
 #include <gtest/gtest.h>
 
@@ -124,6 +128,7 @@ TEST(Metrics, UndefinedValuesAreNaN) {
   for (ControlSample& c : s.control) c.human_in_workspace = false;
   for (CycleSample& c : s.cycles) c.stop_engaged = c.restart_engaged = false;
   s.finished = false;
+  s.end_reason = EndReason::kTimeLimit;
   const SimMetrics m = compute_metrics(s, MetricsParams{});
   EXPECT_TRUE(std::isnan(m.c_act_ws_pct));
   EXPECT_TRUE(m.tau_stop_max_Nm.array().isNaN().all());
@@ -132,6 +137,135 @@ TEST(Metrics, UndefinedValuesAreNaN) {
   EXPECT_FALSE(m.finished);
   EXPECT_EQ(m.waypoint_times_s.size(), 1u) << "an unfinished run has no final arrival";
   EXPECT_THROW(compute_metrics(TimeSeries{}, MetricsParams{}), std::invalid_argument);
+}
+
+/// A random session as a session produces it: cycles every t_r (some late, running after the
+/// samples of their lateness), a stop engaged now and then (braking from the next cycle for a
+/// random duration, then standstill until a restart some cycles later), contacts, people too
+/// fast, the human in and out of the workspace, and an end by finishing, the time limit or a
+/// robot fault between cycles. Returns the series and feeds `a` in the session's order.
+TimeSeries random_session(std::uint32_t seed, MetricsAccumulator& a) {
+  std::mt19937 rng(seed);
+  auto chance = [&](double p) { return std::uniform_real_distribution<double>(0.0, 1.0)(rng) < p; };
+  auto uniform = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
+  TimeSeries s;
+  s.dt_s = kDt;
+  s.t_reaction_s = kTr;
+  const int steps = 2000 + static_cast<int>(rng() % 3000);
+  const int end_kind = static_cast<int>(rng() % 3);  // 0 finished, 1 time limit, 2 robot fault
+  const int fault_step = steps - 1 - static_cast<int>(rng() % 4);
+  int late_steps = 0, still_until = -1, next_restart = -1;
+  bool stopped = false, contact = false, in_ws = false, fast = false;
+  double speed = 0.3;
+  int target = 1;
+  int k = 0;
+  for (long n = 0;; ++n) {
+    const int due = static_cast<int>(n * 5);
+    if (end_kind == 2 && due > fault_step) break;
+    if (late_steps == 0 && chance(0.01)) late_steps = 1 + static_cast<int>(rng() % 15);  // this cycle runs late
+    const int runs_at = std::max(due + late_steps, k);
+    late_steps = std::max(0, late_steps - 5);
+    const bool last = end_kind != 2 && due >= steps;
+    for (; k < runs_at && !(end_kind == 2 && k >= fault_step); ++k) {  // the samples until the cycle runs
+      ControlSample c;
+      c.t_s = k * kDt;
+      if (chance(0.01)) speed = chance(0.3) ? 1e-4 : uniform(0.0, 0.5);
+      c.qd_radps = Vector7d::Constant(speed / std::sqrt(7.0));
+      c.q_ref_rad = Vector7d::Constant(0.5);
+      c.q_rad = c.q_ref_rad + Vector7d::Constant(uniform(-1e-3, 1e-3));
+      if (chance(0.005)) in_ws = !in_ws;
+      c.human_in_workspace = in_ws;
+      if (chance(0.01)) contact = !contact;
+      c.min_distance_m = contact ? -uniform(0.0, 0.05) : uniform(0.0, 1.0);
+      if (chance(0.002)) fast = !fast;
+      c.human_too_fast = fast;
+      c.human_speed_mps = fast ? uniform(1.6, 2.5) : uniform(0.0, 1.6);
+      c.tau_Nm = Vector7d::NullaryExpr([&] { return uniform(-80.0, 80.0); });
+      c.tracking_error_m = uniform(0.0, 1e-3);
+      c.tau_clamped = chance(0.001);
+      s.control.push_back(c);
+      a.add_sample(c);
+    }
+    if (end_kind == 2 && k >= fault_step) break;
+    CycleSample c;
+    c.t_s = due * kDt;
+    c.late_s = (runs_at - due) * kDt;
+    c.t_stop_s = uniform(0.05, 0.4);
+    for (int z = 0; z < 4; ++z) c.r_sz_m[z] = uniform(0.05, 0.6);
+    if (chance(0.01)) ++target;
+    c.target_waypoint = target;
+    c.status = chance(0.02) ? safety::CycleStatus::kHumanStale : safety::CycleStatus::kOk;
+    if (chance(0.01)) c.status = safety::CycleStatus::kDeadlineMissed;
+    if (!stopped && chance(0.02)) {
+      stopped = true;
+      c.stop_engaged = true;
+      c.stop_start_s = c.t_s + kTr;
+      c.stop_duration_s = chance(0.1) ? 0.0 : uniform(0.05, 0.3);
+      still_until = static_cast<int>(std::ceil((c.stop_start_s + c.stop_duration_s) / kDt));
+      next_restart = still_until + static_cast<int>(rng() % 800);
+    } else if (stopped && due >= next_restart) {
+      stopped = false;
+      c.restart_engaged = true;
+    }
+    c.state = last && end_kind == 0 ? safety::SupervisorState::kFinished : safety::SupervisorState::kTracking;
+    s.cycles.push_back(c);
+    a.add_cycle(c);
+    if (last) {
+      s.t_end_s = c.t_s;
+      s.end_reason = end_kind == 0 ? EndReason::kFinished : EndReason::kTimeLimit;
+      s.finished = end_kind == 0;
+      return s;
+    }
+  }
+  s.t_end_s = k * kDt;
+  s.end_reason = EndReason::kRobotFault;
+  s.finished = false;
+  return s;
+}
+
+TEST(Metrics, TheRunningAccumulatorEqualsTheBatchComputationOnRandomSessions) {
+  int with_stops = 0, with_contacts = 0, with_late = 0, ends[3] = {0, 0, 0};
+  for (std::uint32_t seed = 1; seed <= 300; ++seed) {
+    MetricsAccumulator a(MetricsParams{}, kDt);
+    a.reserve(1000, 5);
+    const TimeSeries s = random_session(seed, a);
+    const SimMetrics batch = oracle::batch_metrics(s, MetricsParams{});
+    const SimMetrics running = a.finish(s.t_end_s, s.end_reason);
+    ASSERT_EQ(metrics_to_json(RunInfo{}, running), metrics_to_json(RunInfo{}, batch)) << "seed " << seed;
+    // The whole series through compute_metrics (its own interleaving) gives the same.
+    ASSERT_EQ(metrics_to_json(RunInfo{}, compute_metrics(s, MetricsParams{})), metrics_to_json(RunInfo{}, batch)) << "seed " << seed;
+    // finish() leaves the running figures as they were: a second call gives the same.
+    ASSERT_EQ(metrics_to_json(RunInfo{}, a.finish(s.t_end_s, s.end_reason)), metrics_to_json(RunInfo{}, batch)) << "seed " << seed;
+    with_stops += batch.r_stops > 0;
+    with_contacts += batch.contacts_while_moving > 0 && batch.r_stops > 0;
+    with_late += batch.late_max_ms > 0.0;
+    ++ends[s.end_reason == EndReason::kFinished ? 0 : s.end_reason == EndReason::kTimeLimit ? 1 : 2];
+  }
+  // The sessions cover what the comparison is for.
+  EXPECT_GT(with_stops, 200);
+  EXPECT_GT(with_contacts, 100);
+  EXPECT_GT(with_late, 200);
+  for (const int n : ends) EXPECT_GT(n, 50);
+}
+
+TEST(Metrics, TheRunningFiguresAreThoseOfTheSessionSoFar) {
+  const TimeSeries s = handmade();
+  MetricsAccumulator a(MetricsParams{}, kDt);
+  std::size_t next = 0;
+  for (const CycleSample& c : s.cycles) {
+    for (; next < s.control.size() && s.control[next].t_s < c.t_s; ++next) a.add_sample(s.control[next]);
+    a.add_cycle(c);
+    if (c.t_s == 5.0) break;  // 1001 cycles, the samples before 5.0 s
+  }
+  EXPECT_EQ(a.cycles(), 1001);
+  EXPECT_EQ(a.stops(), 1);
+  EXPECT_NEAR(a.r_idle_pct(), 100.0 * 2000 / 5000, 1e-9);  // idle on [0, 1) and [4, 5)
+  EXPECT_NEAR(a.c_act_ws_pct(), 50.0, 1e-9);               // in the workspace from 3 s, idle from 4 s
+  EXPECT_NEAR(a.t_stop_rms_s(), 0.1, 1e-12);               // the cycles before the newest, 0.3 s from cycle 1000 on
+  EXPECT_NEAR(a.late_max_s(), 0.004, 1e-15);
+  EXPECT_TRUE(std::isnan(MetricsAccumulator(MetricsParams{}, kDt).c_act_ws_pct()));
+  EXPECT_THROW(MetricsAccumulator(MetricsParams{}, kDt).finish(1.0, EndReason::kFinished), std::invalid_argument);
+  EXPECT_THROW(MetricsAccumulator(MetricsParams{}, 0.0), std::invalid_argument);
 }
 
 safety::HumanCapsules one_capsule(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) {

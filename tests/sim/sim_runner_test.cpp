@@ -9,6 +9,7 @@
 
 #include "safety/task_generator.hpp"
 
+#include "tests/sim/batch_metrics.hpp"
 #include "tests/support/counting_allocator.hpp"
 #include "tests/support/panda.hpp"
 #include "tests/support/table1.hpp"
@@ -132,6 +133,27 @@ TEST(SimRunner, InjectedLateCyclesRunLateCatchUpAndStopBeyondTheAllowance) {
   o.realtime = false;
   o.cycle_lateness_s = [](long cycle) { return cycle == 3 ? -0.001 : 0.0; };
   EXPECT_THROW(run_session(panda(), table1(), c, source, o), std::invalid_argument);
+}
+
+TEST(SimRunner, ItsRunningMetricsEqualTheBatchComputationOverItsSeries) {
+  // Sessions with stops for the person (all three approaches), late cycles injected (a missed
+  // deadline and its stop; the final cycle late, so samples after T-TIME exist), a time limit.
+  const SimulatedHuman near(SimConfig{}.human);
+  int stops = 0;
+  for (int approach = 1; approach <= 3; ++approach) {
+    SimConfig c = config(approach);
+    for (const double limit_s : {300.0, 4.0}) {
+      c.max_time_s = limit_s;
+      SimulatedHumanSource source(near);
+      SessionOptions o;
+      o.cycle_lateness_s = [](long cycle) { return cycle % 97 == 0 ? 0.003 * static_cast<double>(cycle % 7) : 0.0; };
+      const SimResult r = run_session(panda(), table1(), c, source, approach == 2 ? o : SessionOptions{});
+      EXPECT_EQ(metrics_to_json(RunInfo{}, r.metrics), metrics_to_json(RunInfo{}, oracle::batch_metrics(r.series, c.metrics)))
+          << "approach " << approach << ", limit " << limit_s << " s";
+      stops += r.metrics.r_stops;
+    }
+  }
+  EXPECT_GT(stops, 3);
 }
 
 TEST(SimRunner, ARealTimeSessionAllocatesNoMoreForRunningLonger) {
