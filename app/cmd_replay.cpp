@@ -16,6 +16,7 @@
 #include "sim/live_human.hpp"
 #include "sim/plots.hpp"
 #include "sim/recorded_human.hpp"
+#include "sim/series_files.hpp"
 #include "telemetry/telemetry.hpp"
 
 #include <CLI/CLI.hpp>
@@ -208,11 +209,29 @@ void print_summary(const sim::SimResult& r, const robot::WaypointTrajectory& tas
   if (plots_ok) std::printf("plots    %s/fig7.png (robot, zones, stops), %s/fig8.png (person and distance)\n", out.c_str(), out.c_str());
 }
 
-/// Renders the recorded session (simulated clock) or finishes the live renderer, adds "video
-/// disabled" notes to the events, writes the files and prints the summary.
+/// Finishes the series recorder of a real-time session (its losses become an event; a write error
+/// is thrown once everything else is written), renders the recorded session (simulated clock) or
+/// finishes the live renderer, adds "video disabled" notes to the events, writes the files and
+/// prints the summary.
 void finish_outputs(const robot::Model& model, sim::SimResult& result, const sim::RunInfo& info, const sim::SimConfig& config,
                     const robot::WaypointTrajectory& task, const std::string& out, bool plots, const SessionVideoOptions& video_options,
-                    SessionVideo* live_video) {
+                    SessionVideo* live_video, sim::SeriesRecorder* recorder) {
+  sim::SeriesOutline outline;
+  std::string series_error;
+  if (recorder) {
+    outline = recorder->finish(result.series.t_end_s);
+    const sim::SeriesRecorderStats st = recorder->stats();
+    if (st.cycles_lost > 0 || st.samples_lost > 0 || !st.error.empty()) {
+      const std::string note = "series: " + std::to_string(st.cycles_lost) + " cycles and " + std::to_string(st.samples_lost) +
+                               " control steps not written to cycles.csv and control.csv" +
+                               (st.error.empty() ? std::string(" (the disk fell behind)") : " (" + st.error + ")");
+      std::fprintf(stderr, "dynzone: warning: %s\n", note.c_str());
+      result.series.events.push_back({result.series.t_end_s, sim::EventKind::kError, note});
+    }
+    series_error = st.error;
+  } else {
+    outline = sim::outline_of(result.series);
+  }
   std::string video_lines;
   if (video_options.any()) {
     std::unique_ptr<SessionVideo> after;
@@ -225,15 +244,17 @@ void finish_outputs(const robot::Model& model, sim::SimResult& result, const sim
     for (const std::string& note : video->notes()) result.series.events.push_back({result.series.t_end_s, sim::EventKind::kError, note});
     video_lines = video->finish();
   }
-  write_session_files(out, result, info);
+  write_session_files(out, result, info, recorder != nullptr);
   bool plots_ok = false;
   if (plots) {
-    const std::string warning = sim::write_sim_plots(out, result.series, result.metrics, model.limits.tau_max_Nm, config.metrics.r_ws_m);
+    const std::string warning = sim::write_sim_plots(out, outline, result.metrics, model.limits.tau_max_Nm, config.metrics.r_ws_m);
     if (!warning.empty()) std::fprintf(stderr, "dynzone: warning: %s\n", warning.c_str());
     plots_ok = warning.empty();
   }
   print_summary(result, task, out, plots_ok);
   std::fputs(video_lines.c_str(), stdout);
+  // A disk that failed leaves the series incomplete: everything else is written, then exit 1.
+  if (!series_error.empty()) throw std::runtime_error(series_error);
 }
 
 /// Telemetry is for people watching, not for safety: a bus that cannot be opened is reported and
@@ -325,16 +346,21 @@ void add_replay_commands(CLI::App& app) {
                                                   std::to_string(s.info.approach) + " (" + s.info.solver + ")");
       observer.on_cycle_hook = [v = live_video.get()](const sim::SessionObserver::Cycle& c) { v->offer(c); };
     }
+    // In real time the series streams to the output folder as it is made (bounded memory).
+    std::unique_ptr<sim::SeriesRecorder> recorder;
+    if (ro->realtime) recorder = std::make_unique<sim::SeriesRecorder>(ro->session.out);
     sim::SessionOptions options;
     options.observer = &observer;
     options.realtime = ro->realtime;
     options.plant = plant.get();
+    options.recorder = recorder.get();
     // Ctrl-C or SIGTERM ends the session at the next cycle; what ran so far is written.
     options.interrupt = &catch_interrupts();
     sim::SimResult result = sim::run_session(model, task, s.config, human, options);
     observer.finish(result.metrics);
     print_telemetry(publisher.get(), url);
-    finish_outputs(model, result, s.info, s.config, task, ro->session.out, !ro->session.no_plots, ro->session.video, live_video.get());
+    finish_outputs(model, result, s.info, s.config, task, ro->session.out, !ro->session.no_plots, ro->session.video, live_video.get(),
+                   recorder.get());
     if (result.series.end_reason == sim::EndReason::kInterrupted) std::printf("(interrupted: the outputs cover the session so far)\n");
     RobotCli::finish(plant.get(), result);
   });
@@ -391,10 +417,12 @@ void add_replay_commands(CLI::App& app) {
       const perception::SubscriberStats st = subscriber.stats();
       return st.decode_errors + st.rejected.rejected() + human.frame_rejects();
     };
+    sim::SeriesRecorder recorder(lo->session.out);  // the series streams to the output folder (bounded memory)
     sim::SessionOptions options;
     options.observer = &observer;
     options.realtime = true;
     options.plant = plant.get();
+    options.recorder = &recorder;
     options.interrupt = &catch_interrupts();
     sim::SimResult result = sim::run_session(model, task, s.config, human, options);
     observer.finish(result.metrics);
@@ -408,7 +436,8 @@ void add_replay_commands(CLI::App& app) {
     std::printf("cycles: %lld, %lld missed their deadline, worst lateness %.4f s\n", static_cast<long long>(observer.metrics().cycles),
                 static_cast<long long>(observer.metrics().deadline_misses), observer.metrics().cycle_lateness_max_s);
     print_telemetry(publisher.get(), url);
-    finish_outputs(model, result, s.info, s.config, task, lo->session.out, !lo->session.no_plots, lo->session.video, live_video.get());
+    finish_outputs(model, result, s.info, s.config, task, lo->session.out, !lo->session.no_plots, lo->session.video, live_video.get(),
+                   &recorder);
     RobotCli::finish(plant.get(), result);
   });
 

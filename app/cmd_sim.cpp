@@ -6,6 +6,7 @@
 #include "app/session_video.hpp"
 #include "sim/campaign.hpp"
 #include "sim/plots.hpp"
+#include "sim/series_files.hpp"
 #include "sim/sim_runner.hpp"
 
 #include <CLI/CLI.hpp>
@@ -156,13 +157,13 @@ void add_sim_commands(CLI::App& app) {
       for (const std::string& note : video.notes()) result.series.events.push_back({result.series.t_end_s, sim::EventKind::kError, note});
       video_lines = video.finish();
     }
-    write_session_files(opt->out, result, info);
+    write_session_files(opt->out, result, info, false);
     print_sim_summary(result.metrics, opt->out);
     std::printf("  simulated %.2f s in %.2f s wall (%.1f x real time)\n", result.metrics.t_time_s, result.wall_time_s,
                 result.metrics.t_time_s / result.wall_time_s);
     if (!opt->common.no_plots) {
       const std::string warning =
-          sim::write_sim_plots(opt->out, result.series, result.metrics, model.limits.tau_max_Nm, config.metrics.r_ws_m);
+          sim::write_sim_plots(opt->out, sim::outline_of(result.series), result.metrics, model.limits.tau_max_Nm, config.metrics.r_ws_m);
       if (warning.empty())
         std::printf("  plots %s/fig7.png, %s/fig8.png\n", opt->out.c_str(), opt->out.c_str());
       else

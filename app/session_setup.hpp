@@ -74,8 +74,10 @@ struct TaskChoice {
 /// The scenario at `scenario_path` if it is not empty, else the random task of `seed`.
 TaskChoice choose_task(const robot::Model& model, const std::string& scenario_path, std::uint64_t seed, int num_waypoints);
 
-/// Writes DIR/metrics.json, events.json, cycles.csv and control.csv (see sim/sim_runner.hpp), each
-/// attempted whatever happened to the others; throws naming every file that failed and why.
-void write_session_files(const std::string& dir, const sim::SimResult& result, const sim::RunInfo& info);
+/// Writes DIR/metrics.json, events.json and, unless the session streamed them already
+/// (`streamed`: a sim::SeriesRecorder wrote them), cycles.csv and control.csv
+/// (sim/series_files.hpp), each attempted whatever happened to the others; throws naming every
+/// file that failed and why.
+void write_session_files(const std::string& dir, const sim::SimResult& result, const sim::RunInfo& info, bool streamed);
 
 }  // namespace dynzone::app

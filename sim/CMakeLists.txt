@@ -5,6 +5,7 @@ find_package(nlohmann_json 3 REQUIRED)
 add_library(dynzone_sim
   simulated_human.cpp
   metrics.cpp
+  series_files.cpp
   sim_runner.cpp
   campaign.cpp
   plots.cpp

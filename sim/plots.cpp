@@ -54,10 +54,10 @@ std::string quoted(const std::string& s) {
 }
 
 /// Shaded stop periods and way-point lines, shared by every panel of a multiplot.
-std::string stop_and_waypoint_marks(const TimeSeries& series, const SimMetrics& metrics) {
+std::string stop_and_waypoint_marks(const SeriesOutline& outline, const SimMetrics& metrics) {
   std::ostringstream s;
   int id = 1;
-  for (const Interval& i : stop_periods(series))
+  for (const Interval& i : outline.stop_periods)
     s << "set object " << id++ << " rect from first " << i.begin_s << ", graph 0 to first " << i.end_s
       << ", graph 1 behind fc rgb '#d9d9d9' fs solid 1.0 noborder\n";
   id = 1;
@@ -199,14 +199,14 @@ BoxStats box_stats(const std::vector<double>& values) {
   return b;
 }
 
-std::string write_sim_plots(const std::string& dir, const TimeSeries& series, const SimMetrics& metrics, const robot::Vector7d& tau_max_Nm,
-                            double r_ws_m) {
-  const std::string marks = stop_and_waypoint_marks(series, metrics);
+std::string write_sim_plots(const std::string& dir, const SeriesOutline& outline, const SimMetrics& metrics,
+                            const robot::Vector7d& tau_max_Nm, double r_ws_m) {
+  const std::string marks = stop_and_waypoint_marks(outline, metrics);
   std::ostringstream g;
   g << "# The paper's Fig. 7 from control.csv and cycles.csv (written by dynzone sim).\n"
     << "set terminal pngcairo size 1200,1800 font 'Sans,10'\nset output 'fig7.png'\n"
     << "set datafile separator ','\nset datafile columnheaders\nset grid\nset key outside right top\n"
-    << "set xrange [0:" << series.t_end_s << "]\nset lmargin 10\nset rmargin 14\n"
+    << "set xrange [0:" << outline.t_end_s << "]\nset lmargin 10\nset rmargin 14\n"
     << marks << "set multiplot layout 6,1 title 'Grey: safety stops; black lines: way points reached'\n"
     << "set ylabel 'q [rad]'\nset title '(a) joint positions'\n"
     << "plot for [i=1:7] 'control.csv' every 5 using 1:(column(1+i)) with lines lw 1.2 title sprintf('q_%d', i)\n"
@@ -228,13 +228,12 @@ std::string write_sim_plots(const std::string& dir, const TimeSeries& series, co
 
   // A tracked (recorded or live) person has a position (the chest's middle on the floor) but no
   // heading: its panel is left out.
-  const bool has_heading =
-      std::any_of(series.control.begin(), series.control.end(), [](const ControlSample& c) { return std::isfinite(c.human_heading_rad); });
+  const bool has_heading = outline.has_heading;
   std::ostringstream h;
   h << "# The paper's Fig. 8 (human position, base frame) and the human-robot distance, from control.csv.\n"
     << "set terminal pngcairo size 1200," << (has_heading ? 900 : 650) << " font 'Sans,10'\nset output 'fig8.png'\n"
     << "set datafile separator ','\nset datafile columnheaders\nset grid\nset key outside right top\n"
-    << "set xrange [0:" << series.t_end_s << "]\nset lmargin 10\nset rmargin 14\n"
+    << "set xrange [0:" << outline.t_end_s << "]\nset lmargin 10\nset rmargin 14\n"
     << marks << "set multiplot layout " << (has_heading ? 3 : 2) << ",1 title '" << (has_heading ? "Simulated human" : "Tracked human")
     << " (grey: safety stops)'\n"
     << "set ylabel '[m]'\nset title 'human position x_h, y_h ("

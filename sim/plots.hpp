@@ -23,6 +23,7 @@
 
 #include "robot/model.hpp"
 #include "sim/metrics.hpp"
+#include "sim/series_files.hpp"
 
 #include <functional>
 #include <string>
@@ -30,10 +31,12 @@
 
 namespace dynzone::sim {
 
-/// fig7 and fig8 from DIR/control.csv and DIR/cycles.csv. Returns an empty string, or a warning
-/// saying why gnuplot failed (the scripts are written regardless).
-std::string write_sim_plots(const std::string& dir, const TimeSeries& series, const SimMetrics& metrics, const robot::Vector7d& tau_max_Nm,
-                            double r_ws_m);
+/// fig7 and fig8 from DIR/control.csv and DIR/cycles.csv, with the stops, the x range and whether
+/// a heading is drawn from `outline` (sim/series_files.hpp: of a series in memory, or of one
+/// streamed to those files). Returns an empty string, or a warning saying why gnuplot failed (the
+/// scripts are written regardless).
+std::string write_sim_plots(const std::string& dir, const SeriesOutline& outline, const SimMetrics& metrics,
+                            const robot::Vector7d& tau_max_Nm, double r_ws_m);
 
 /// Box-plot statistics of the non-NaN values: quartiles by linear interpolation between the order
 /// statistics (q_p at position p (n - 1) of the sorted values; R's default, Hyndman–Fan type 7),

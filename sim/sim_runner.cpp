@@ -2,13 +2,12 @@
 
 #include "robot/bullet_plant.hpp"
 #include "robot/kinematics.hpp"
+#include "sim/series_files.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <cerrno>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -35,27 +34,6 @@ void check_waypoints(const robot::Model& model, const robot::WaypointTrajectory&
         throw std::invalid_argument("way point " + std::to_string(k) + " joint " + std::to_string(i + 1) + " = " + num(q) +
                                     " rad is outside [" + num(L.q_min_rad[i]) + ", " + num(L.q_max_rad[i]) + "]");
     }
-}
-
-/// Writes one file through `fill`; returns "" or why it could not, with the system's reason.
-template <typename Fill>
-std::string write_one(const std::string& path, Fill fill) {
-  errno = 0;
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return "cannot write '" + path + "': " + std::strerror(errno);
-  fill(f);
-  const bool failed = std::ferror(f) != 0;
-  const int error = errno;
-  const bool closed = std::fclose(f) == 0;
-  if (failed || !closed) return "cannot write '" + path + "': " + std::strerror(error != 0 ? error : errno);
-  return "";
-}
-
-void header7(std::FILE* f, const char* name, const char* unit) {
-  for (int i = 1; i <= robot::kNumJoints; ++i) std::fprintf(f, ",%s%d_%s", name, i, unit);
-}
-void row7(std::FILE* f, const robot::Vector7d& v) {
-  for (int i = 0; i < robot::kNumJoints; ++i) std::fprintf(f, ",%.9g", v[i]);
 }
 
 std::string format(const char* fmt, double a = 0.0, double b = 0.0, double c = 0.0, double d = 0.0) {
@@ -208,6 +186,7 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
   if (!options.plant) own_plant = std::make_unique<robot::BulletPlant>(model, config.controller, task.waypoints().front(), config.dt_s);
   robot::Plant& plant = options.plant ? *options.plant : *own_plant;
   if (options.plant && !options.realtime) throw std::invalid_argument("a plant of its own (a robot over LCM) runs in real time only");
+  if (options.recorder && !options.realtime) throw std::invalid_argument("a series recorder streams real-time sessions only");
 
   SimResult result;
   TimeSeries& series = result.series;
@@ -217,14 +196,18 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
   const long max_steps = static_cast<long>(std::ceil(config.max_time_s / config.dt_s));
   // In real time the whole session's storage is taken up front: growing a vector inside the loop
   // copies all of it (at 60 s, 60 MB: an 80 ms stall measured in `live`). Pages not yet written
-  // cost no memory. On the simulated clock a late copy costs only time; campaigns run many.
+  // cost no memory. On the simulated clock a late copy costs only time; campaigns run many. A
+  // recorder takes the series instead: nothing of it is kept.
   const long reserved_steps = options.realtime ? max_steps + 1 : std::min(max_steps, 60000L);
-  series.control.reserve(static_cast<size_t>(reserved_steps));
-  series.cycles.reserve(static_cast<size_t>(reserved_steps / per_cycle + 2));
+  if (!options.recorder) {
+    series.control.reserve(static_cast<size_t>(reserved_steps));
+    series.cycles.reserve(static_cast<size_t>(reserved_steps / per_cycle + 2));
+  }
   const double source_end_s = human.end_time_s();
   EventTracker events(config.supervisor);
   MetricsAccumulator metrics(config.metrics, config.dt_s);
-  metrics.reserve(static_cast<long>(series.cycles.capacity()), per_cycle);
+  constexpr long kCyclesReservedAtMost = 720000;  // an hour of 5 ms cycles, 5.8 MB of lateness; longer sessions grow it
+  metrics.reserve(std::min(reserved_steps / per_cycle + 2, kCyclesReservedAtMost), per_cycle);
 
   HumanObservation observed;
   robot::PlantReading reading;
@@ -300,7 +283,10 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
       c.human_gap_s = observed.input.known ? observed.input.gap_s : std::numeric_limits<double>::quiet_NaN();
       c.min_distance_m = out.check.min_distance_m;
       c.zone_clearance_m = out.check.zone_clearance_m;
-      series.cycles.push_back(c);
+      if (options.recorder)
+        options.recorder->add_cycle(c);
+      else
+        series.cycles.push_back(c);
       metrics.add_cycle(c);
 
       ref = supervisor.reference(t);
@@ -358,58 +344,17 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
           h.count > 0 ? Eigen::Vector2d(0.5 * (h.capsules[0].axis.a_m + h.capsules[0].axis.b_m).head<2>()) : Eigen::Vector2d(kNaN, kNaN);
       s.human_heading_rad = kNaN;
     }
-    series.control.push_back(s);
+    if (options.recorder)
+      options.recorder->add_sample(s);
+    else
+      series.control.push_back(s);
     metrics.add_sample(s);
   }
-  if (series.cycles.empty() && series.end_reason == EndReason::kRobotFault)
+  if (metrics.cycles() == 0 && series.end_reason == EndReason::kRobotFault)
     throw std::runtime_error("robot: " + plant.describe_fault() + " (before the session's first step)");
   result.metrics = metrics.finish(series.t_end_s, series.end_reason);
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_begin).count();
   return result;
-}
-
-std::string write_text_file(const std::string& path, const std::string& text) {
-  return write_one(path, [&](std::FILE* f) { std::fputs(text.c_str(), f); });
-}
-
-void write_time_series_csv(const TimeSeries& series, const std::string& dir) {
-  // The small files first, each attempted whatever happened to the others (a full disk).
-  std::vector<std::string> errors;
-  auto note = [&](std::string e) {
-    if (!e.empty()) errors.push_back(std::move(e));
-  };
-  note(write_text_file(dir + "/events.json", events_to_json(series.events)));
-  note(write_one(dir + "/cycles.csv", [&](std::FILE* f) {
-    std::fprintf(f,
-                 "t_s,state,status,stop_engaged,restart_engaged,t_stop_s,r_sz1_m,r_sz2_m,r_sz3_m,r_sz4_m,target_waypoint,"
-                 "stop_start_s,stop_duration_s,zone_clearance_m,human_age_s,human_gap_s,late_s\n");
-    for (const CycleSample& c : series.cycles)
-      std::fprintf(f, "%.3f,%s,%s,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", c.t_s, safety::to_string(c.state),
-                   safety::to_string(c.status), c.stop_engaged ? 1 : 0, c.restart_engaged ? 1 : 0, c.t_stop_s, c.r_sz_m[0], c.r_sz_m[1],
-                   c.r_sz_m[2], c.r_sz_m[3], c.target_waypoint, c.stop_engaged ? c.stop_start_s : 0.0,
-                   c.stop_engaged ? c.stop_duration_s : 0.0, c.zone_clearance_m, c.human_age_s, c.human_gap_s, c.late_s);
-  }));
-  note(write_one(dir + "/control.csv", [&](std::FILE* f) {
-    std::fprintf(f, "t_s");
-    header7(f, "q", "rad");
-    header7(f, "qd", "radps");
-    header7(f, "tau", "Nm");
-    header7(f, "q_ref", "rad");
-    std::fprintf(f, ",qd_norm_radps,tau_clamped,min_distance_m,human_in_workspace,human_x_m,human_y_m,human_heading_rad\n");
-    for (const ControlSample& s : series.control) {
-      std::fprintf(f, "%.3f", s.t_s);
-      row7(f, s.q_rad);
-      row7(f, s.qd_radps);
-      row7(f, s.tau_Nm);
-      row7(f, s.q_ref_rad);
-      std::fprintf(f, ",%.9g,%d,%.9g,%d,%.9g,%.9g,%.9g\n", s.qd_radps.norm(), s.tau_clamped ? 1 : 0, s.min_distance_m,
-                   s.human_in_workspace ? 1 : 0, s.human_p_Base_m.x(), s.human_p_Base_m.y(), s.human_heading_rad);
-    }
-  }));
-  if (errors.empty()) return;
-  std::string all = errors.front();
-  for (size_t i = 1; i < errors.size(); ++i) all += "; " + errors[i];
-  throw std::runtime_error(all);
 }
 
 }  // namespace dynzone::sim

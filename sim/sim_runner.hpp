@@ -29,9 +29,10 @@
 // when its params enforce deadlines (live). On the simulated clock, late cycles can be injected
 // (SessionOptions::cycle_lateness_s: the encounter campaign). In real time the series' storage for
 // the whole session (max_time_s) is reserved before the first step, so the loop never copies it
-// (about 1 MB per second of session, resident only as it is written); only events, which are rare,
-// allocate their text. Not thread-safe with the Ipopt solver (MUMPS); run
-// simulations in separate processes (sim/campaign.hpp).
+// (about 1 MB per second of session, resident only as it is written), or the series is streamed to
+// disk (SessionOptions::recorder) and not kept; only events, which are rare, allocate their text.
+// The metrics are accumulated as the session runs (MetricsAccumulator), and observers see them. Not thread-safe with the Ipopt solver
+// (MUMPS); run simulations in separate processes (sim/campaign.hpp).
 
 #include "robot/model.hpp"
 #include "robot/plant.hpp"
@@ -47,6 +48,8 @@
 #include <string>
 
 namespace dynzone::sim {
+
+class SeriesRecorder;
 
 struct SimConfig {
   safety::SupervisorParams supervisor;
@@ -92,6 +95,11 @@ struct SessionOptions {
   /// real time only. A fault that ends the session (robot::ends_session) ends it at that step,
   /// with EndReason::kRobotFault and an event naming the fault.
   robot::Plant* plant = nullptr;
+  /// Real time only: the cycles and samples go to this recorder (sim/series_files.hpp: streamed to
+  /// DIR/cycles.csv and DIR/control.csv) as they are made and are not kept, so the session's
+  /// memory stays bounded; SimResult::series then holds the events and the end only. The caller
+  /// finishes the recorder after the run. Null: the series is kept in memory.
+  SeriesRecorder* recorder = nullptr;
   /// Simulated clock only (late cycles of a real-time thread, injected): how late cycle n = 0, 1, …
   /// starts [s], rounded to whole control steps, >= 0. A late cycle runs at its due time plus
   /// that, on the measured state and the human of then, and the supervisor is told how late it
@@ -109,14 +117,5 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
 /// Runs one simulation: run_session() with the simulated human of config.human. Also throws
 /// std::invalid_argument for a simulated human with a point faster than the supervisor's v_h.
 SimResult run_simulation(const robot::Model& model, const robot::WaypointTrajectory& task, const SimConfig& config);
-
-/// Writes the series as DIR/events.json, DIR/cycles.csv (one row per supervisor cycle) and
-/// DIR/control.csv (one row per control step), in that order, each attempted even when another
-/// fails (a full disk keeps what fits); the columns are named in the first line, units in the
-/// names. Throws std::runtime_error naming every file that could not be written and why.
-void write_time_series_csv(const TimeSeries& series, const std::string& dir);
-
-/// Writes `text` to `path`; returns "" or "cannot write 'PATH': REASON".
-std::string write_text_file(const std::string& path, const std::string& text);
 
 }  // namespace dynzone::sim

@@ -412,6 +412,22 @@ TEST(Replay, ASimulatedClockReplayInterruptedKeepsWhatRanAndAFullDiskLosesNoSmal
     EXPECT_EQ(r.code, 1);
     for (const char* f : {"metrics.json", "events.json", "cycles.csv", "control.csv"}) EXPECT_NE(r.err.find(f), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+    // In real time the series streams while the session runs: the full disk under control.csv is
+    // named in a warning, an event and the error, the other files are written, exit 1.
+    std::filesystem::create_directories(dir / "full_rt");
+    std::filesystem::create_symlink("/dev/full", dir / "full_rt/control.csv");
+    const test::CliResult rt = run_cli({"replay", kSession, "--seed", "1", "--waypoints", "1", "--max-time", "2", "--realtime",
+                                        "--telemetry", "off", "--out", dir / "full_rt", "--no-plots"});
+    EXPECT_EQ(rt.code, 1);
+    EXPECT_NE(rt.err.find("dynzone: error: cannot write '" + (dir / "full_rt/control.csv") + "': No space left on device"),
+              std::string::npos)
+        << rt.err;
+    EXPECT_TRUE(nlohmann::json::parse(read_text(dir / "full_rt/metrics.json")).contains("t_time_s"));
+    const nlohmann::json events = nlohmann::json::parse(read_text(dir / "full_rt/events.json"));
+    ASSERT_FALSE(events.empty());
+    EXPECT_NE(events.back()["text"].get<std::string>().find("control steps not written to cycles.csv and control.csv"), std::string::npos)
+        << events.back();
+    EXPECT_GT(count_lines(read_text(dir / "full_rt/cycles.csv")), 100);
   }
 }
 
