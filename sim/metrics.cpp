@@ -93,9 +93,9 @@ MetricsAccumulator::MetricsAccumulator(const MetricsParams& params, double dt_s)
   m_.contact_qd_max_radps = kNaN;
 }
 
-void MetricsAccumulator::reserve(long cycles, int steps_per_cycle) {
+void MetricsAccumulator::reserve(long cycles, int steps_per_cycle, int waypoints) {
   late_ms_.reserve(static_cast<std::size_t>(std::max(cycles, 0L)));
-  m_.waypoint_times_s.reserve(64);
+  m_.waypoint_times_s.reserve(static_cast<std::size_t>(std::max(waypoints, 0)) + 1);
   waiting_.reserve(static_cast<std::size_t>(std::max(steps_per_cycle, 1)) + 1);
 }
 
@@ -239,7 +239,7 @@ SimMetrics MetricsAccumulator::finish(double t_end_s, EndReason reason) const {
 
 SimMetrics compute_metrics(const TimeSeries& series, const MetricsParams& params) {
   MetricsAccumulator a(params, series.dt_s);
-  a.reserve(static_cast<long>(series.cycles.size()), 1);
+  a.reserve(static_cast<long>(series.cycles.size()), 1, 0);
   std::size_t next_sample = 0;
   for (const CycleSample& c : series.cycles) {
     for (; next_sample < series.control.size() && series.control[next_sample].t_s < c.t_s; ++next_sample)

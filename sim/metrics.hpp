@@ -188,8 +188,9 @@ class MetricsAccumulator {
   /// Throws std::invalid_argument for bad params or a step dt_s that is not > 0.
   MetricsAccumulator(const MetricsParams& params, double dt_s);
 
-  /// Room for `cycles` cycles' lateness and for the samples of one cycle of `steps_per_cycle`.
-  void reserve(long cycles, int steps_per_cycle);
+  /// Room for `cycles` cycles' lateness, for the samples of one cycle of `steps_per_cycle` and
+  /// for the arrivals at `waypoints` way points.
+  void reserve(long cycles, int steps_per_cycle, int waypoints);
   void add_cycle(const CycleSample& cycle);
   void add_sample(const ControlSample& sample);
 

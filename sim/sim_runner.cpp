@@ -207,7 +207,7 @@ SimResult run_session(const robot::Model& model, const robot::WaypointTrajectory
   EventTracker events(config.supervisor);
   MetricsAccumulator metrics(config.metrics, config.dt_s);
   constexpr long kCyclesReservedAtMost = 720000;  // an hour of 5 ms cycles, 5.8 MB of lateness; longer sessions grow it
-  metrics.reserve(std::min(reserved_steps / per_cycle + 2, kCyclesReservedAtMost), per_cycle);
+  metrics.reserve(std::min(reserved_steps / per_cycle + 2, kCyclesReservedAtMost), per_cycle, static_cast<int>(task.waypoints().size()));
 
   HumanObservation observed;
   robot::PlantReading reading;

@@ -1,11 +1,11 @@
 // A real-time session with what `replay --realtime` and `live` attach: the telemetry observer
 // (app/session_observer.hpp) on a real LCM bus and the series streamed to disk
-// (sim/series_files.hpp). The session thread allocates no more for running four times longer (its
-// cycles published on ROBOT_STATE, SAFETY_ZONES and HUMAN_CAPSULES, the running metrics once a
-// second, every cycle and sample written), and keeps no series in memory.
-// DYNZONE_LONG_SESSION_S=500 makes the longer session 500 s: 100,000 cycles (not in the default
-// suite; bench/README.md has the figure). tests/app/replay_cli_test.cpp checks what the telemetry
-// carries.
+// (sim/series_files.hpp). From its first cycle to its last the session thread allocates nothing
+// (its cycles published on ROBOT_STATE, SAFETY_ZONES and HUMAN_CAPSULES, the running metrics once a
+// second, every cycle and sample written, a way point reached every 2 s), and it keeps no series in
+// memory. DYNZONE_LONG_SESSION_S=500 makes the longer session 500 s: 100,000 cycles (not in the
+// default suite; bench/README.md has the figure). tests/app/replay_cli_test.cpp checks what the
+// telemetry carries.
 #include "app/session_observer.hpp"
 
 #include "sim/series_files.hpp"
@@ -22,25 +22,59 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace dynzone::app {
 namespace {
 
-TEST(SessionTelemetry, ARealTimeSessionWithTelemetryAllocatesNoMoreForRunningLonger) {
+/// Forwards to SessionTelemetry and counts the session thread's allocations from its first cycle
+/// to its last: the loop itself, without the set-up before it and the outputs after it.
+class CountingObserver final : public sim::SessionObserver {
+ public:
+  explicit CountingObserver(SessionTelemetry& inner) : inner_(inner) {}
+  void on_cycle(const Cycle& cycle) override {
+    if (!counter_) counter_.emplace();
+    inner_.on_cycle(cycle);
+    in_loop = counter_->allocations();
+  }
+  void on_event(const sim::SessionEvent& event) override { inner_.on_event(event); }
+  long in_loop = -1;
+
+ private:
+  SessionTelemetry& inner_;
+  std::optional<test::AllocationCounter> counter_;
+};
+
+/// Table 1's way points there and back again until the task lasts `duration_s`.
+robot::WaypointTrajectory long_task(double duration_s) {
+  const std::vector<robot::Vector7d> one = test::table1_waypoints();
+  std::vector<robot::Vector7d> w{one.front()};
+  for (int k = 1; static_cast<double>(w.size() - 1) * 2.0 < duration_s; ++k) {
+    const int period = 2 * static_cast<int>(one.size() - 1);
+    const int phase = k % period;
+    w.push_back(one[static_cast<std::size_t>(phase <= period / 2 ? phase : period - phase)]);
+  }
+  return robot::WaypointTrajectory(w, 2.0);
+}
+
+TEST(SessionTelemetry, ARealTimeSessionWithTelemetryAndItsSeriesStreamedAllocatesNothingInItsLoop) {
   sim::SimConfig c;
   c.human.path.centre_Base_m = {100.0, 0.0};  // nobody near: no event, whose text would allocate
   const char* long_s = std::getenv("DYNZONE_LONG_SESSION_S");
-  const double long_session_s = long_s ? std::stod(long_s) : 1.6;
+  const double long_session_s = long_s ? std::stod(long_s) : 2.5;
   c.max_time_s = long_session_s + 100.0;
+  const robot::WaypointTrajectory task = long_task(long_session_s + 10.0);
   test::TempDir dir("dynzone_session_observer");
   auto run = [&](double seconds) {
     sim::SeriesRecorder recorder(dir.path().string());
     telemetry::TelemetryParams params;
     params.lcm_url = "memq://";
     telemetry::TelemetryPublisher publisher(params);
-    SessionTelemetry observer(c.supervisor.approach, &publisher, false);
+    SessionTelemetry telemetry(c.supervisor.approach, &publisher, false);
+    CountingObserver observer(telemetry);
     const sim::SimulatedHuman human(c.human);
     sim::SimulatedHumanSource source(human);
     std::atomic<bool> interrupt{false};
@@ -53,26 +87,28 @@ TEST(SessionTelemetry, ARealTimeSessionWithTelemetryAllocatesNoMoreForRunningLon
       std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
       interrupt = true;
     });
-    test::AllocationCounter counter;
-    const sim::SimResult r = sim::run_session(test::panda(), test::table1(), c, source, o);
-    counter.stop();
+    const sim::SimResult r = sim::run_session(test::panda(), task, c, source, o);
     timer.join();
+    EXPECT_EQ(r.series.end_reason, sim::EndReason::kInterrupted);
     EXPECT_TRUE(r.series.events.empty());
     EXPECT_EQ(r.series.control.capacity() + r.series.cycles.capacity(), 0u) << "the series went to the recorder";
     EXPECT_EQ(publisher.stats().dropped, 0);
     recorder.finish(r.series.t_end_s);
     const sim::SeriesRecorderStats st = recorder.stats();
-    EXPECT_EQ(st.cycles_written, std::llround(r.series.t_end_s / 0.005) + 1);  // every cycle up to the interrupted one
+    const long cycles = std::lround(r.series.t_end_s / 0.005) + 1;  // every cycle up to the interrupted one
+    EXPECT_EQ(st.cycles_written, cycles);
+    EXPECT_EQ(st.samples_written, 5 * (cycles - 1));
     EXPECT_EQ(st.cycles_lost + st.samples_lost, 0);
-    EXPECT_GT(st.samples_written, static_cast<std::int64_t>(900 * seconds));
-    return std::pair{counter.allocations(), r.metrics};
+    EXPECT_GE(static_cast<double>(r.metrics.waypoint_times_s.size()), seconds / 2.0 - 1.0) << "the robot kept moving";
+    return std::pair{observer.in_loop, cycles};
   };
-  run(0.05);  // one-time caches
-  const auto [short_run, short_metrics] = run(0.4);
-  const auto [long_run, long_metrics] = run(long_session_s);
-  EXPECT_EQ(long_run, short_run) << "the " << long_session_s << " s session published its running metrics every second";
-  EXPECT_GT(long_metrics.t_time_s, 1.0);
-  EXPECT_LT(short_metrics.t_time_s, 1.0);
+  run(0.05);  // the first session fills one-time caches
+  const auto [short_run, short_cycles] = run(0.4);
+  const auto [long_run, long_cycles] = run(long_session_s);
+  EXPECT_EQ(short_run, 0);
+  EXPECT_EQ(long_run, 0) << "over " << long_cycles << " cycles, with the running metrics published every second and a way point every 2 s";
+  EXPECT_GT(long_cycles, static_cast<long>(150 * long_session_s));
+  EXPECT_GT(short_cycles, 40);
 }
 
 }  // namespace

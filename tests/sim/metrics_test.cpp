@@ -227,7 +227,7 @@ TEST(Metrics, TheRunningAccumulatorEqualsTheBatchComputationOnRandomSessions) {
   int with_stops = 0, with_contacts = 0, with_late = 0, ends[3] = {0, 0, 0};
   for (std::uint32_t seed = 1; seed <= 300; ++seed) {
     MetricsAccumulator a(MetricsParams{}, kDt);
-    a.reserve(1000, 5);
+    a.reserve(1000, 5, 8);
     const TimeSeries s = random_session(seed, a);
     const SimMetrics batch = oracle::batch_metrics(s, MetricsParams{});
     const SimMetrics running = a.finish(s.t_end_s, s.end_reason);
