@@ -51,8 +51,9 @@ class SeriesRecorder {
  public:
   /// Opens DIR/cycles.csv and DIR/control.csv for writing (their headers written) and starts the
   /// writer. `ring_s`: how much of the session the rings hold before a row is dropped [s] at 1 ms
-  /// steps and 5 ms cycles (2 s: about 1.6 MB). Throws std::runtime_error naming a file that
-  /// cannot be opened, std::invalid_argument for ring_s outside [0.1, 60] s.
+  /// steps and 5 ms cycles (2 s: 400 cycles and 2,000 samples, about 2 MB). Throws
+  /// std::runtime_error naming a file that cannot be opened, std::invalid_argument for ring_s
+  /// outside [0.1, 60] s.
   explicit SeriesRecorder(const std::string& dir, double ring_s = 2.0);
   ~SeriesRecorder();
   SeriesRecorder(const SeriesRecorder&) = delete;
