@@ -108,12 +108,12 @@ void MetricsAccumulator::add_cycle(const CycleSample& c) {
 
   if (have_cycle_) {
     count_cycle_rms(newest_);
-    count_cycle_late(newest_, m_, late_ms_);
+    count_cycle_late(newest_);
   } else {
     target_ = c.target_waypoint;
   }
   have_cycle_ = true;
-  newest_ = c;
+  newest_ = {c.t_s, c.t_stop_s, c.late_s, c.r_sz_m, c.stop_engaged, c.status};
   ++cycles_;
   late_max_s_ = std::max(late_max_s_, c.late_s);
   deadline_misses_ += c.status == safety::CycleStatus::kDeadlineMissed;
@@ -166,21 +166,21 @@ void MetricsAccumulator::count(const ControlSample& s) {
   if (any_stop_ && s.t_s >= brake_begin_s_ && s.t_s < brake_end_s_) m.tau_stop_max_Nm = m.tau_stop_max_Nm.cwiseMax(s.tau_Nm.cwiseAbs());
 }
 
-void MetricsAccumulator::count_cycle_rms(const CycleSample& c) {
+void MetricsAccumulator::count_cycle_rms(const NewestCycle& c) {
   ++rms_cycles_;
   t_stop_sq_ += c.t_stop_s * c.t_stop_s;
   for (int k = 0; k < robot::kNumCapsules; ++k) r_sq_[k] += c.r_sz_m[k] * c.r_sz_m[k];
 }
 
-void MetricsAccumulator::count_cycle_late(const CycleSample& c, SimMetrics& m, std::vector<double>& late_ms) const {
-  late_ms.push_back(1e3 * c.late_s);
+void MetricsAccumulator::count_cycle_late(const NewestCycle& c) {
+  late_ms_.push_back(1e3 * c.late_s);
   if (!c.stop_engaged) return;
   if (c.status == safety::CycleStatus::kDeadlineMissed)
-    ++m.stops_for_deadline;
+    ++m_.stops_for_deadline;
   else if (safety::forces_stop(c.status))
-    ++m.stops_for_input;
+    ++m_.stops_for_input;
   else
-    ++m.stops_for_person;
+    ++m_.stops_for_person;
 }
 
 double MetricsAccumulator::r_idle_pct() const {
@@ -206,7 +206,7 @@ SimMetrics MetricsAccumulator::finish(double t_end_s, EndReason reason) const {
     if (s.t_s < t_end_s) a.count(s);
   const bool finished = reason == EndReason::kFinished;
   if (a.newest_.t_s < t_end_s) a.count_cycle_rms(a.newest_);
-  if (!(a.newest_.t_s >= t_end_s && finished)) a.count_cycle_late(a.newest_, a.m_, a.late_ms_);
+  if (!(a.newest_.t_s >= t_end_s && finished)) a.count_cycle_late(a.newest_);
   if (a.samples_ == 0) throw std::invalid_argument("session metrics: no control sample before T-TIME");
 
   SimMetrics m = std::move(a.m_);

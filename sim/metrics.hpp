@@ -211,15 +211,22 @@ class MetricsAccumulator {
   [[nodiscard]] std::array<double, robot::kNumCapsules> r_sz_rms_m() const;
 
  private:
+  /// What of the newest cycle still waits to count: its stop time, radii, lateness and stop.
+  struct NewestCycle {
+    double t_s = 0.0, t_stop_s = 0.0, late_s = 0.0;
+    std::array<double, robot::kNumCapsules> r_sz_m{};
+    bool stop_engaged = false;
+    safety::CycleStatus status = safety::CycleStatus::kOk;
+  };
   void count(const ControlSample& s);
-  void count_cycle_rms(const CycleSample& c);
-  void count_cycle_late(const CycleSample& c, SimMetrics& m, std::vector<double>& late_ms) const;
+  void count_cycle_rms(const NewestCycle& c);
+  void count_cycle_late(const NewestCycle& c);
 
   MetricsParams params_;
   double dt_s_;
   std::vector<ControlSample> waiting_;  ///< Samples not yet decided: at or after the newest cycle's time.
   bool have_cycle_ = false;
-  CycleSample newest_;  ///< The newest cycle, counted for its stop time once the next arrives.
+  NewestCycle newest_;  ///< Counted for its stop time once the next cycle arrives.
   SimMetrics m_;        ///< What counts so far, in the fields that accumulate.
   std::vector<double> late_ms_;
   long cycles_ = 0, rms_cycles_ = 0, deadline_misses_ = 0;
