@@ -1,11 +1,11 @@
-// `dynzone render demo`: renders the pretend demo scene (app/render/demo_scene.hpp) to PNG
+// `dynzone render demo`: renders the pretend demo scene (render/demo_scene.hpp) to PNG
 // snapshots, a depth and a label image and a short MP4, so a person can look at the overlay
 // renderer before the session runner feeds it.
 #include "app/cli.hpp"
-#include "app/render/demo_scene.hpp"
-#include "app/render/image_io.hpp"
-#include "app/render/osmesa_renderer.hpp"
-#include "app/render/video.hpp"
+#include "render/demo_scene.hpp"
+#include "render/image_io.hpp"
+#include "render/osmesa_renderer.hpp"
+#include "render/video.hpp"
 #include "app/scenario.hpp"
 #include "robot/model.hpp"
 

@@ -1,9 +1,11 @@
 // `dynzone replay` (a recorded session against the Bullet Panda: the main job), `dynzone live`
-// (skeletons from a tracker over LCM, the Bullet Panda in real time) and `dynzone record` (an LCM
-// bus to a session log). The session runner lives in sim/, the human sources in sim/ and
-// perception/, telemetry in telemetry/; this file parses options, wires them and prints.
+// (skeletons from a tracker over LCM, the Bullet Panda or a Panda over LCM, in real time) and
+// `dynzone record` (an LCM bus to a session log). The session's loop lives in session/, the human
+// sources in perception/, the robot over LCM in bridge/, telemetry in telemetry/, the files in
+// app/session_outputs.hpp; this file parses options, assembles the parts and prints.
 #include "app/cli.hpp"
 #include "app/session_observer.hpp"
+#include "app/session_outputs.hpp"
 #include "app/session_setup.hpp"
 #include "app/session_video.hpp"
 #include "bridge/lcm_panda.hpp"
@@ -12,11 +14,9 @@
 #include "perception/event_log.hpp"
 #include "perception/skeleton_session.hpp"
 #include "perception/skeleton_subscriber.hpp"
-#include "sim/campaign.hpp"
-#include "sim/live_human.hpp"
-#include "sim/plots.hpp"
-#include "sim/recorded_human.hpp"
-#include "sim/series_files.hpp"
+#include "perception/live_human.hpp"
+#include "perception/recorded_human.hpp"
+#include "session/session.hpp"
 #include "telemetry/telemetry.hpp"
 
 #include <CLI/CLI.hpp>
@@ -69,11 +69,23 @@ struct SessionCli {
   }
 
   struct Setup {
-    sim::SimConfig config;
+    session::SessionConfig config;
     TaskChoice task;
-    sim::RunInfo info;
+    session::RunInfo info;
     std::optional<Eigen::Isometry3d> X_BaseCamera;
     perception::PersonTrackerParams tracker;
+
+    /// The files of a session with these options (app/session_outputs.hpp).
+    [[nodiscard]] SessionOutputPlan output_plan(const SessionCli& cli, bool realtime) const {
+      SessionOutputPlan plan;
+      plan.dir = cli.out;
+      plan.realtime = realtime;
+      plan.plots = !cli.no_plots;
+      plan.video = cli.video;
+      plan.approach_label = std::to_string(info.approach) + " (" + info.solver + ")";
+      plan.r_ws_m = config.metrics.r_ws_m;
+      return plan;
+    }
   };
 
   Setup setup(const robot::Model& model, bool random_task, bool realtime) const {
@@ -151,7 +163,7 @@ struct RobotCli {
   }
 
   /// After the session: what went over the wire; throws (exit 1) if a robot fault ended it.
-  static void finish(const bridge::LcmPanda* plant, const sim::SimResult& result) {
+  static void finish(const bridge::LcmPanda* plant, const session::SessionResult& result) {
     if (!plant) return;
     const bridge::LcmPandaStats st = plant->stats();
     std::printf(
@@ -161,7 +173,7 @@ struct RobotCli {
         st.first_problem.empty() ? "" : "; first: ", st.first_problem.c_str(), static_cast<long long>(st.commands_sent),
         static_cast<long long>(st.publish_errors), 1e3 * st.latency_p50_s, 1e3 * st.latency_p99_s, 1e3 * st.latency_p999_s,
         1e3 * st.latency_max_s);
-    if (result.series.end_reason == sim::EndReason::kRobotFault)
+    if (result.series.end_reason == session::EndReason::kRobotFault)
       throw std::runtime_error("the robot ended the session at t = " + std::to_string(result.series.t_end_s) +
                                " s: " + plant->describe_fault());
   }
@@ -177,15 +189,15 @@ void enforce_deadlines(safety::SupervisorParams& p) {
 std::string pct(double v) { return std::isnan(v) ? "n/a" : (std::to_string(static_cast<int>(std::lround(v))) + " %"); }
 
 /// The lines a person reads at the end of a session.
-void print_summary(const sim::SimResult& r, const robot::WaypointTrajectory& task, const std::string& out, bool plots_ok) {
-  const sim::SimMetrics& m = r.metrics;
-  const sim::TimeSeries& s = r.series;
+void print_summary(const session::SessionResult& r, const robot::WaypointTrajectory& task, const std::string& out, bool plots_ok) {
+  const session::SessionMetrics& m = r.metrics;
+  const session::TimeSeries& s = r.series;
   std::printf("\n");
   if (s.finished)
     std::printf("The robot finished the task in %.2f s (%.2f s without a person: %.0f %% longer).\n", m.t_time_s, task.duration_s(),
                 100.0 * (m.t_time_s / task.duration_s() - 1.0));
   else
-    std::printf("The session ended after %.2f s (%s) before the task was finished.\n", s.t_end_s, sim::to_string(s.end_reason));
+    std::printf("The session ended after %.2f s (%s) before the task was finished.\n", s.t_end_s, session::to_string(s.end_reason));
   std::string why;
   if (m.stops_for_input > 0 || m.stops_for_deadline > 0)
     why = " (" + std::to_string(m.stops_for_person) + " for the person, " + std::to_string(m.stops_for_input) +
@@ -209,52 +221,14 @@ void print_summary(const sim::SimResult& r, const robot::WaypointTrajectory& tas
   if (plots_ok) std::printf("plots    %s/fig7.png (robot, zones, stops), %s/fig8.png (person and distance)\n", out.c_str(), out.c_str());
 }
 
-/// Finishes the series recorder of a real-time session (its losses become an event; a write error
-/// is thrown once everything else is written), renders the recorded session (simulated clock) or
-/// finishes the live renderer, adds "video disabled" notes to the events, writes the files and
-/// prints the summary.
-void finish_outputs(const robot::Model& model, sim::SimResult& result, const sim::RunInfo& info, const sim::SimConfig& config,
-                    const robot::WaypointTrajectory& task, const std::string& out, bool plots, const SessionVideoOptions& video_options,
-                    SessionVideo* live_video, sim::SeriesRecorder* recorder) {
-  sim::SeriesOutline outline;
-  std::string series_error;
-  if (recorder) {
-    outline = recorder->finish(result.series.t_end_s);
-    const sim::SeriesRecorderStats st = recorder->stats();
-    if (st.cycles_lost > 0 || st.samples_lost > 0 || !st.error.empty()) {
-      const std::string note = "series: " + std::to_string(st.cycles_lost) + " cycles and " + std::to_string(st.samples_lost) +
-                               " control steps not written to cycles.csv and control.csv" +
-                               (st.error.empty() ? std::string(" (the disk fell behind)") : " (" + st.error + ")");
-      std::fprintf(stderr, "dynzone: warning: %s\n", note.c_str());
-      result.series.events.push_back({result.series.t_end_s, sim::EventKind::kError, note});
-    }
-    series_error = st.error;
-  } else {
-    outline = sim::outline_of(result.series);
-  }
-  std::string video_lines;
-  if (video_options.any()) {
-    std::unique_ptr<SessionVideo> after;
-    SessionVideo* video = live_video;
-    if (!video) {
-      after = std::make_unique<SessionVideo>(model, video_options, out, false, std::to_string(info.approach) + " (" + info.solver + ")");
-      if (!result.series.control.empty()) after->render_recorded(result.series);
-      video = after.get();
-    }
-    for (const std::string& note : video->notes()) result.series.events.push_back({result.series.t_end_s, sim::EventKind::kError, note});
-    video_lines = video->finish();
-  }
-  write_session_files(out, result, info, recorder != nullptr);
-  bool plots_ok = false;
-  if (plots) {
-    const std::string warning = sim::write_sim_plots(out, outline, result.metrics, model.limits.tau_max_Nm, config.metrics.r_ws_m);
-    if (!warning.empty()) std::fprintf(stderr, "dynzone: warning: %s\n", warning.c_str());
-    plots_ok = warning.empty();
-  }
-  print_summary(result, task, out, plots_ok);
-  std::fputs(video_lines.c_str(), stdout);
-  // A disk that failed leaves the series incomplete: everything else is written, then exit 1.
-  if (!series_error.empty()) throw std::runtime_error(series_error);
+/// Writes the session's files (SessionOutputs), prints the summary and the video lines, then
+/// fails if a file that must exist could not be written.
+void finish_outputs(SessionOutputs& outputs, session::SessionResult& result, const session::RunInfo& info,
+                    const robot::WaypointTrajectory& task, const std::string& out) {
+  const SessionOutputReport report = outputs.finish(result, info);
+  print_summary(result, task, out, report.plots_written);
+  std::fputs(report.video_lines.c_str(), stdout);
+  if (!report.error.empty()) throw std::runtime_error(report.error);
 }
 
 /// Telemetry is for people watching, not for safety: a bus that cannot be opened is reported and
@@ -321,13 +295,13 @@ void add_replay_commands(CLI::App& app) {
                    ro->file.c_str(), static_cast<long long>(session.stats.log.resyncs),
                    session.stats.log.truncated_tail ? " and a truncated end" : "", static_cast<long long>(session.stats.skipped()),
                    first_problem.c_str());
-    sim::RecordedHumanParams hp;
+    perception::RecordedHumanParams hp;
     hp.loop = !ro->once;
     hp.X_BaseCamera = s.X_BaseCamera;
     hp.tracker = s.tracker;
-    sim::RecordedHuman human(session, hp);
-    sim::ensure_writable_dir(ro->session.out);
+    perception::RecordedHuman human(session, hp);
     const robot::WaypointTrajectory task(s.task.waypoints, s.task.t_wp_s);
+    SessionOutputs outputs(model, s.output_plan(ro->session, ro->realtime));
 
     std::printf("dynzone replay: %s, %d skeleton lists over %.2f s (up to %d %s)%s\n", ro->file.c_str(), human.num_lists(),
                 human.duration_s(), human.max_people(), human.max_people() == 1 ? "person" : "people", ro->once ? "" : ", looped");
@@ -340,28 +314,18 @@ void add_replay_commands(CLI::App& app) {
     const std::string url = ro->telemetry.empty() ? (ro->realtime ? telemetry::kDefaultLcmUrl : "off") : ro->telemetry;
     std::unique_ptr<telemetry::TelemetryPublisher> publisher = open_telemetry(url);
     SessionTelemetry observer(s.config.supervisor.approach, publisher.get(), ro->realtime);
-    std::unique_ptr<SessionVideo> live_video;
-    if (ro->realtime && ro->session.video.any()) {
-      live_video = std::make_unique<SessionVideo>(model, ro->session.video, ro->session.out, true,
-                                                  std::to_string(s.info.approach) + " (" + s.info.solver + ")");
-      observer.on_cycle_hook = [v = live_video.get()](const sim::SessionObserver::Cycle& c) { v->offer(c); };
-    }
-    // In real time the series streams to the output folder as it is made (bounded memory).
-    std::unique_ptr<sim::SeriesRecorder> recorder;
-    if (ro->realtime) recorder = std::make_unique<sim::SeriesRecorder>(ro->session.out);
-    sim::SessionOptions options;
-    options.observer = &observer;
+    session::SessionOptions options;
+    options.observers = {&observer, &outputs};
+    options.keep_series = !outputs.streams_series();  // in real time the series streams to the folder (bounded memory)
     options.realtime = ro->realtime;
     options.plant = plant.get();
-    options.recorder = recorder.get();
     // Ctrl-C or SIGTERM ends the session at the next cycle; what ran so far is written.
     options.interrupt = &catch_interrupts();
-    sim::SimResult result = sim::run_session(model, task, s.config, human, options);
+    session::SessionResult result = session::run_session(model, task, s.config, human, options);
     observer.finish(result.metrics);
     print_telemetry(publisher.get(), url);
-    finish_outputs(model, result, s.info, s.config, task, ro->session.out, !ro->session.no_plots, ro->session.video, live_video.get(),
-                   recorder.get());
-    if (result.series.end_reason == sim::EndReason::kInterrupted) std::printf("(interrupted: the outputs cover the session so far)\n");
+    finish_outputs(outputs, result, s.info, task, ro->session.out);
+    if (result.series.end_reason == session::EndReason::kInterrupted) std::printf("(interrupted: the outputs cover the session so far)\n");
     RobotCli::finish(plant.get(), result);
   });
 
@@ -393,10 +357,10 @@ void add_replay_commands(CLI::App& app) {
     SessionCli::Setup s = lo->session.setup(model, lo->seed->count() > 0, true);
     enforce_deadlines(s.config.supervisor);
     if (lo->duration_s > 0.0) s.config.max_time_s = lo->duration_s;
-    sim::ensure_writable_dir(lo->session.out);
+    SessionOutputs outputs(model, s.output_plan(lo->session, true));
     const perception::SkeletonLimits limits;
     perception::SkeletonSubscriber subscriber(lo->lcm_url, lo->session.channel, limits);
-    sim::LiveHuman human(subscriber, perception::HumanBodyParams{}, s.X_BaseCamera, limits.max_bodies, s.tracker);
+    perception::LiveHuman human(subscriber, perception::HumanBodyParams{}, s.X_BaseCamera, limits.max_bodies, s.tracker);
     const robot::WaypointTrajectory task(s.task.waypoints, s.task.t_wp_s);
     std::printf("dynzone live: %s, skeletons on %s channel %s; approach %d (%s), %s, xi %.3f m; Ctrl-C ends\n",
                 lo->robot.robot == "lcm" ? "a Panda over LCM" : "Bullet Panda", lo->lcm_url.c_str(), lo->session.channel.c_str(),
@@ -407,24 +371,17 @@ void add_replay_commands(CLI::App& app) {
     const std::string url = lo->telemetry.empty() ? lo->lcm_url : lo->telemetry;
     std::unique_ptr<telemetry::TelemetryPublisher> publisher = open_telemetry(url);
     SessionTelemetry observer(s.config.supervisor.approach, publisher.get(), true);
-    std::unique_ptr<SessionVideo> live_video;
-    if (lo->session.video.any()) {
-      live_video = std::make_unique<SessionVideo>(model, lo->session.video, lo->session.out, true,
-                                                  std::to_string(s.info.approach) + " (" + s.info.solver + ")");
-      observer.on_cycle_hook = [v = live_video.get()](const sim::SessionObserver::Cycle& c) { v->offer(c); };
-    }
     observer.inputs_rejected = [&subscriber, &human] {
       const perception::SubscriberStats st = subscriber.stats();
       return st.decode_errors + st.rejected.rejected() + human.frame_rejects();
     };
-    sim::SeriesRecorder recorder(lo->session.out);  // the series streams to the output folder (bounded memory)
-    sim::SessionOptions options;
-    options.observer = &observer;
+    session::SessionOptions options;
+    options.observers = {&observer, &outputs};
+    options.keep_series = !outputs.streams_series();  // the series streams to the output folder (bounded memory)
     options.realtime = true;
     options.plant = plant.get();
-    options.recorder = &recorder;
     options.interrupt = &catch_interrupts();
-    sim::SimResult result = sim::run_session(model, task, s.config, human, options);
+    session::SessionResult result = session::run_session(model, task, s.config, human, options);
     observer.finish(result.metrics);
     const perception::SubscriberStats st = subscriber.stats();
     std::printf("skeletons: %lld received, %lld used, %lld did not decode, %lld rejected, %lld in an unknown frame%s%s\n",
@@ -436,8 +393,7 @@ void add_replay_commands(CLI::App& app) {
     std::printf("cycles: %lld, %lld missed their deadline, worst lateness %.4f s\n", static_cast<long long>(observer.metrics().cycles),
                 static_cast<long long>(observer.metrics().deadline_misses), observer.metrics().cycle_lateness_max_s);
     print_telemetry(publisher.get(), url);
-    finish_outputs(model, result, s.info, s.config, task, lo->session.out, !lo->session.no_plots, lo->session.video, live_video.get(),
-                   &recorder);
+    finish_outputs(outputs, result, s.info, task, lo->session.out);
     RobotCli::finish(plant.get(), result);
   });
 

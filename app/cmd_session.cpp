@@ -157,7 +157,7 @@ void run_info(const std::string& path, const std::string& channel) {
   const perception::SessionLoadStats& st = s.stats;
   std::printf("session    %s: %zu bytes, %lld events\n", path.c_str(), bytes.size(), static_cast<long long>(st.log.events));
   for (const auto& [name, n] : per_channel) std::printf("channel    %-24s %lld events\n", escaped(name).c_str(), static_cast<long long>(n));
-  // What replay refuses (sim/recorded_human.cpp) is an error here too: no valid list, or log times
+  // What replay refuses (perception/recorded_human.cpp) is an error here too: no valid list, or log times
   // that go back or lie outside [1970, 2200).
   std::string refused;
   for (std::size_t i = 0; i < s.skeletons.size() && refused.empty(); ++i) {

@@ -3,11 +3,11 @@
 // The simulation itself lives in sim/; this file parses options and prints.
 #include "app/cli.hpp"
 #include "app/session_setup.hpp"
+#include "app/session_outputs.hpp"
 #include "app/session_video.hpp"
 #include "sim/campaign.hpp"
 #include "sim/plots.hpp"
-#include "sim/series_files.hpp"
-#include "sim/sim_runner.hpp"
+#include "sim/simulation.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -91,7 +91,7 @@ std::string self_executable() {
   return std::string(buf, static_cast<size_t>(n));
 }
 
-void print_sim_summary(const sim::SimMetrics& m, const std::string& out) {
+void print_sim_summary(const session::SessionMetrics& m, const std::string& out) {
   std::printf("  T-TIME %.3f s%s, R-IDLE %.1f %%, C-ACT-WS %.1f %%, R-STOPS %d\n", m.t_time_s,
               m.finished ? "" : " (time limit: unfinished)", m.r_idle_pct, m.c_act_ws_pct, m.r_stops);
   std::printf("  RMS stop time %.4f s, RMS zone radii %.3f / %.3f / %.3f / %.3f m\n", m.t_stop_rms_s, m.r_sz_rms_m[0], m.r_sz_rms_m[1],
@@ -137,7 +137,7 @@ void add_sim_commands(CLI::App& app) {
     check_video_options(opt->video);
     config.human = opt->common.human();
     config.max_time_s = opt->common.max_time_s;
-    sim::RunInfo info;
+    session::RunInfo info;
     info.approach = static_cast<int>(config.supervisor.approach);
     info.solver = safety::to_string(config.supervisor.solver);
     info.stop_end = robot::to_string(config.supervisor.stop_time.stop_end);
@@ -145,31 +145,24 @@ void add_sim_commands(CLI::App& app) {
     info.task = choice.task;
     info.seed = choice.seed;
     const std::vector<robot::Vector7d>& waypoints = choice.waypoints;
-    sim::ensure_writable_dir(opt->out);
     const robot::WaypointTrajectory task(waypoints, choice.t_wp_s);
+    SessionOutputPlan plan;
+    plan.dir = opt->out;
+    plan.plots = !opt->common.no_plots;
+    plan.video = opt->video;
+    plan.approach_label = std::to_string(info.approach) + " (" + info.solver + ")";
+    plan.r_ws_m = config.metrics.r_ws_m;
+    SessionOutputs outputs(model, plan);
     std::printf("dynzone sim: approach %d (%s), %s, %zu way points, nominal %.1f s\n", info.approach, info.solver.c_str(),
                 choice.describe().c_str(), waypoints.size() - 1, task.duration_s());
-    sim::SimResult result = sim::run_simulation(model, task, config);
-    std::string video_lines;
-    if (opt->video.any()) {
-      SessionVideo video(model, opt->video, opt->out, false, std::to_string(info.approach) + " (" + info.solver + ")");
-      video.render_recorded(result.series);
-      for (const std::string& note : video.notes()) result.series.events.push_back({result.series.t_end_s, sim::EventKind::kError, note});
-      video_lines = video.finish();
-    }
-    write_session_files(opt->out, result, info, false);
+    session::SessionResult result = sim::run_simulation(model, task, config);
+    const SessionOutputReport report = outputs.finish(result, info);
     print_sim_summary(result.metrics, opt->out);
     std::printf("  simulated %.2f s in %.2f s wall (%.1f x real time)\n", result.metrics.t_time_s, result.wall_time_s,
                 result.metrics.t_time_s / result.wall_time_s);
-    if (!opt->common.no_plots) {
-      const std::string warning =
-          sim::write_sim_plots(opt->out, sim::outline_of(result.series), result.metrics, model.limits.tau_max_Nm, config.metrics.r_ws_m);
-      if (warning.empty())
-        std::printf("  plots %s/fig7.png, %s/fig8.png\n", opt->out.c_str(), opt->out.c_str());
-      else
-        std::fprintf(stderr, "dynzone: warning: %s\n", warning.c_str());
-    }
-    std::fputs(video_lines.c_str(), stdout);
+    if (report.plots_written) std::printf("  plots %s/fig7.png, %s/fig8.png\n", opt->out.c_str(), opt->out.c_str());
+    std::fputs(report.video_lines.c_str(), stdout);
+    if (!report.error.empty()) throw std::runtime_error(report.error);
   });
 
   struct CampaignCliOptions {
@@ -270,7 +263,7 @@ void add_sim_commands(CLI::App& app) {
                                "'; run the same command again to resume, or `dynzone campaign merge` the folders");
     for (const std::string& f : r.failures) std::fprintf(stderr, "dynzone: failed: %s\n", f.c_str());
     if (!r.failures.empty()) throw std::runtime_error(std::to_string(r.failures.size()) + " simulations failed (listed above)");
-    const std::vector<sim::RunRecord> runs = sim::load_runs(o.out_dir, o.plan);
+    const std::vector<session::RunRecord> runs = sim::load_runs(o.out_dir, o.plan);
     std::printf("\n%s\nwrote %s/summary.json, %s/summary.md%s\n", sim::summary_markdown(o.plan, runs).c_str(), o.out_dir.c_str(),
                 o.out_dir.c_str(),
                 !o.plots || !r.plot_warning.empty() ? ""

@@ -7,7 +7,7 @@
 #include "robot/dynamics.hpp"
 #include "robot/kinematics.hpp"
 #include "robot/trajectory.hpp"
-#include "safety/geometry.hpp"
+#include "core/capsule.hpp"
 #include "safety/task_generator.hpp"
 
 #include <CLI/CLI.hpp>

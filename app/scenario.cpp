@@ -4,7 +4,7 @@
 #include "robot/kinematics.hpp"
 #include "robot/trajectory.hpp"
 #include "robot/yaml_unique_keys.hpp"
-#include "safety/geometry.hpp"
+#include "core/capsule.hpp"
 #include "safety/task_generator.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -70,13 +70,13 @@ std::vector<SegmentCheck> check_task(const robot::Model& m, const std::vector<ro
       if (!tr.allFinite()) c.torque_ratio = INFINITY;
       const robot::RobotCapsules caps = robot::robot_capsules(m, robot::forward_kinematics(m, s.q_rad));
       for (const auto& pair : safety::kSelfCollisionPairs) {
-        const safety::Capsule a{caps[pair[0]].a_Base_m, caps[pair[0]].b_Base_m, caps[pair[0]].radius_m};
-        const safety::Capsule b{caps[pair[1]].a_Base_m, caps[pair[1]].b_Base_m, caps[pair[1]].radius_m};
-        c.self_gap_m = std::min(c.self_gap_m, safety::capsule_distance_m(a, b));
+        const Capsule& a = caps[pair[0]];
+        const Capsule& b = caps[pair[1]];
+        c.self_gap_m = std::min(c.self_gap_m, capsule_distance_m(a, b));
       }
       // The first capsule stands on the base; the floor concerns the moving ones.
       for (int k = 1; k < robot::kNumCapsules; ++k)
-        c.floor_gap_m = std::min(c.floor_gap_m, std::min(caps[k].a_Base_m.z(), caps[k].b_Base_m.z()) - caps[k].radius_m - floor_z_m);
+        c.floor_gap_m = std::min(c.floor_gap_m, std::min(caps[k].axis.a_m.z(), caps[k].axis.b_m.z()) - caps[k].radius_m - floor_z_m);
     }
     out.push_back(c);
   }

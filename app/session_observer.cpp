@@ -31,14 +31,13 @@ void SessionTelemetry::on_cycle(const Cycle& c) {
     publisher_->publish_cycle(s);
   }
   telemetry::MetricsSnapshot& m = metrics_;
-  const sim::MetricsAccumulator& a = c.metrics;
+  const session::MetricsAccumulator& a = c.metrics;
   m.utime_us = utime;
   m.t_task_s = t;
   m.cycles = a.cycles();
   m.num_stops = a.stops();
   m.deadline_misses = a.deadline_misses();
   m.cycle_lateness_max_s = a.late_max_s();
-  if (on_cycle_hook) on_cycle_hook(c);
   if (t >= next_metrics_s_) {
     next_metrics_s_ += 1.0;
     m.r_idle_pct = a.r_idle_pct();
@@ -49,9 +48,9 @@ void SessionTelemetry::on_cycle(const Cycle& c) {
   }
 }
 
-void SessionTelemetry::on_event(const sim::SessionEvent& e) {
+void SessionTelemetry::on_event(const session::SessionEvent& e) {
   if (publisher_) publisher_->publish_event(std::llround(e.t_s * 1e6), static_cast<int>(e.kind), e.text);
-  if (print_events_) std::printf("  %8.3f s  %-11s %s\n", e.t_s, sim::to_string(e.kind), e.text.c_str());
+  if (print_events_) std::printf("  %8.3f s  %-11s %s\n", e.t_s, session::to_string(e.kind), e.text.c_str());
 }
 
 void SessionTelemetry::publish_metrics() {
@@ -59,7 +58,7 @@ void SessionTelemetry::publish_metrics() {
   if (publisher_) publisher_->publish_metrics(metrics_);
 }
 
-void SessionTelemetry::finish(const sim::SimMetrics& final_metrics) {
+void SessionTelemetry::finish(const session::SessionMetrics& final_metrics) {
   telemetry::MetricsSnapshot& m = metrics_;
   m.t_task_s = final_metrics.t_time_s;
   m.r_idle_pct = final_metrics.r_idle_pct;

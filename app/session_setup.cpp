@@ -3,7 +3,6 @@
 #include "app/scenario.hpp"
 #include "app/session_video.hpp"
 #include "safety/task_generator.hpp"
-#include "sim/series_files.hpp"
 
 #include <cstdio>
 #include <stdexcept>
@@ -176,22 +175,6 @@ TaskChoice choose_task(const robot::Model& model, const std::string& scenario_pa
   c.task = "random";
   c.seed = static_cast<std::int64_t>(seed);
   return c;
-}
-
-void write_session_files(const std::string& dir, const sim::SimResult& result, const sim::RunInfo& info, bool streamed) {
-  // metrics.json first: the smallest file and the one people read.
-  const std::string metrics = sim::write_text_file(dir + "/metrics.json", sim::metrics_to_json(info, result.metrics));
-  std::string series;
-  if (streamed) {
-    series = sim::write_text_file(dir + "/events.json", sim::events_to_json(result.series.events));
-  } else {
-    try {
-      sim::write_time_series_csv(result.series, dir);
-    } catch (const std::runtime_error& e) {
-      series = e.what();
-    }
-  }
-  if (!metrics.empty() || !series.empty()) throw std::runtime_error(metrics + (metrics.empty() || series.empty() ? "" : "; ") + series);
 }
 
 }  // namespace dynzone::app

@@ -1,11 +1,10 @@
 #pragma once
 // What `sim`, `replay` and `live` share: parsing the approach and solver, choosing the task (a
-// scenario file or a seeded random task) and writing a session's outputs.
+// scenario file or a seeded random task), the video options. The files a session writes are
+// app/session_outputs.hpp's.
 
 #include "robot/model.hpp"
 #include "safety/supervisor.hpp"
-#include "sim/metrics.hpp"
-#include "sim/sim_runner.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -73,11 +72,5 @@ struct TaskChoice {
 };
 /// The scenario at `scenario_path` if it is not empty, else the random task of `seed`.
 TaskChoice choose_task(const robot::Model& model, const std::string& scenario_path, std::uint64_t seed, int num_waypoints);
-
-/// Writes DIR/metrics.json, events.json and, unless the session streamed them already
-/// (`streamed`: a sim::SeriesRecorder wrote them), cycles.csv and control.csv
-/// (sim/series_files.hpp), each attempted whatever happened to the others; throws naming every
-/// file that failed and why.
-void write_session_files(const std::string& dir, const sim::SimResult& result, const sim::RunInfo& info, bool streamed);
 
 }  // namespace dynzone::app

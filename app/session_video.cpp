@@ -1,8 +1,8 @@
 #include "app/session_video.hpp"
 
-#include "app/render/demo_scene.hpp"
-#include "app/render/image_io.hpp"
-#include "app/render/osmesa_renderer.hpp"
+#include "render/demo_scene.hpp"
+#include "render/image_io.hpp"
+#include "render/osmesa_renderer.hpp"
 #include "robot/kinematics.hpp"
 
 #include <cmath>
@@ -33,7 +33,7 @@ render::CameraModel session_camera(int width_px, int height_px) {
 
 }  // namespace
 
-render::RenderScene cycle_scene(const robot::Model& model, const sim::CycleSample& c, const robot::Vector7d& q_rad,
+render::RenderScene cycle_scene(const robot::Model& model, const session::CycleSample& c, const robot::Vector7d& q_rad,
                                 const std::string& approach) {
   render::RenderScene s;
   s.time_s = c.t_s;
@@ -65,11 +65,11 @@ SessionVideo::SessionVideo(const robot::Model& model, const SessionVideoOptions&
   if (sink_->video_disabled_reason()) notes_.push_back("video disabled: " + *sink_->video_disabled_reason());
   if (sink_->stream_disabled_reason()) notes_.push_back("image stream disabled: " + *sink_->stream_disabled_reason());
   for (const std::string& n : notes_) std::fprintf(stderr, "dynzone: event: %s\n", n.c_str());
-  scene_.human_capsules.reserve(safety::kMaxHumanCapsules);
+  scene_.human_capsules.reserve(kMaxHumanCapsules);
   scene_.approach = approach_;
 }
 
-void SessionVideo::offer(const sim::SessionObserver::Cycle& c) {
+void SessionVideo::offer(const session::SessionObserver::Cycle& c) {
   sample_.t_s = c.out.t_s;
   sample_.state = c.out.state;
   sample_.t_stop_s = c.out.t_stop_s;
@@ -87,13 +87,13 @@ void SessionVideo::offer(const sim::SessionObserver::Cycle& c) {
   sink_->offer(scene_);
 }
 
-void SessionVideo::render_recorded(const sim::TimeSeries& series) {
+void SessionVideo::render_recorded(const session::TimeSeries& series) {
   if (series.control.empty()) return;
-  const sim::CycleSample* closest = nullptr;
-  const auto q_at = [&](const sim::CycleSample& c) -> const robot::Vector7d& {
+  const session::CycleSample* closest = nullptr;
+  const auto q_at = [&](const session::CycleSample& c) -> const robot::Vector7d& {
     return series.control[std::min(static_cast<size_t>(std::llround(c.t_s / series.dt_s)), series.control.size() - 1)].q_rad;
   };
-  for (const sim::CycleSample& c : series.cycles) {
+  for (const session::CycleSample& c : series.cycles) {
     sink_->offer(cycle_scene(model_, c, q_at(c), approach_));
     if (c.human.count > 0 && (!closest || c.min_distance_m < closest->min_distance_m)) closest = &c;
   }

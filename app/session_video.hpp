@@ -1,6 +1,6 @@
 #pragma once
 // --video and --stream-images for `sim`, `replay` and `live`: the overlay renderer
-// (app/render/overlay_sink.hpp) fed with the session's cycles through a virtual camera (the
+// (render/overlay_sink.hpp) fed with the session's cycles through a virtual camera (the
 // demo camera, docs/rendering.md) or, with a calibration, the calibrated camera.
 //
 // On a simulated clock (sim, replay) the video is rendered after the session from its recorded
@@ -9,9 +9,9 @@
 // way a video or stream that cannot be opened does not end the session: the reason is printed
 // as "dynzone: event: video disabled: <reason>" and kept in the session's events.json.
 
-#include "app/render/overlay_sink.hpp"
+#include "render/overlay_sink.hpp"
 #include "robot/model.hpp"
-#include "sim/sim_runner.hpp"
+#include "session/session.hpp"
 
 #include <memory>
 #include <optional>
@@ -30,7 +30,7 @@ struct SessionVideoOptions {
 };
 
 /// The scene of one supervisor cycle: robot capsules at `q_rad`, the zones and the human.
-render::RenderScene cycle_scene(const robot::Model& model, const sim::CycleSample& cycle, const robot::Vector7d& q_rad,
+render::RenderScene cycle_scene(const robot::Model& model, const session::CycleSample& cycle, const robot::Vector7d& q_rad,
                                 const std::string& approach);
 
 class SessionVideo {
@@ -40,10 +40,10 @@ class SessionVideo {
                const std::string& approach);
 
   /// Real time: offer the cycle (never blocks).
-  void offer(const sim::SessionObserver::Cycle& cycle);
+  void offer(const session::SessionObserver::Cycle& cycle);
   /// After the fact: render the whole recorded session, and a still of its closest approach
   /// (OUT/closest.png) when the session saw a person.
-  void render_recorded(const sim::TimeSeries& series);
+  void render_recorded(const session::TimeSeries& series);
   /// Finishes the outputs; returns the lines to print about them.
   std::string finish();
 
@@ -60,7 +60,7 @@ class SessionVideo {
   std::string snapshot_path_;
   std::unique_ptr<render::OverlaySink> sink_;
   render::RenderScene scene_;
-  sim::CycleSample sample_;
+  session::CycleSample sample_;
   std::vector<std::string> notes_;
 };
 

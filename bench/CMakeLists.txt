@@ -10,6 +10,7 @@ function(dynzone_add_bench name)
                                              DYNZONE_THIRD_PARTY_DIR="${DYNZONE_THIRD_PARTY_DIR}")
 endfunction()
 
+add_subdirectory(core)
 add_subdirectory(robot)
 add_subdirectory(calibration)
 add_subdirectory(safety)

@@ -9,7 +9,6 @@ namespace dynzone::perception {
 namespace {
 
 using Eigen::Vector3d;
-using safety::Capsule;
 
 struct Point {
   Vector3d p = Vector3d::Zero();
@@ -33,13 +32,13 @@ class Keypoints {
   double min_;
 };
 
-void put(HumanCapsules& out, HumanPart part, const Capsule& c, bool bounded) {
+void put(PersonCapsules& out, HumanPart part, const Capsule& c, bool bounded) {
   out.capsules[static_cast<std::size_t>(part)] = c;
   out.quality[static_cast<std::size_t>(part)] = bounded ? CapsuleQuality::kBounded : CapsuleQuality::kMeasured;
 }
 
 void arm(const Keypoints& kp, const HumanBodyParams& prm, const Point& neck, Coco18 shoulder, Coco18 elbow, Coco18 wrist, HumanPart upper,
-         HumanPart fore, HumanCapsules& out) {
+         HumanPart fore, PersonCapsules& out) {
   const double r = prm.arm_radius_m;
   const Point s = kp.has(shoulder) ? Point{kp.at(shoulder), 0.0} : Point{neck.p, neck.d_m + prm.half_biacromial_m};
   const bool has_wrist = kp.has(wrist);
@@ -84,7 +83,7 @@ void HumanBodyParams::validate() const {
     throw std::invalid_argument("min_confidence = " + std::to_string(min_confidence) + " must be in (0, 1]");
 }
 
-bool human_capsules_from_skeleton(const Skeleton& skeleton, const HumanBodyParams& prm, HumanCapsules& out) noexcept {
+bool human_capsules_from_skeleton(const Skeleton& skeleton, const HumanBodyParams& prm, PersonCapsules& out) noexcept {
   const Keypoints kp(skeleton, prm.min_confidence);
   out.body_id = skeleton.body_id;
 

@@ -37,14 +37,14 @@
 // Real-time contract: noexcept, no allocation, pure; safe from any thread.
 
 #include "perception/skeleton.hpp"
-#include "safety/geometry.hpp"
+#include "core/capsule.hpp"
 
 #include <array>
 #include <cstdint>
 
 namespace dynzone::perception {
 
-/// Index of each capsule in HumanCapsules (same values as hrc.human_capsules_t's constants).
+/// Index of each capsule in PersonCapsules (same values as hrc.human_capsules_t's constants).
 enum class HumanPart : int { kChest = 0, kHead, kRightUpperArm, kRightForearm, kLeftUpperArm, kLeftForearm };
 inline constexpr int kNumHumanCapsules = 6;
 
@@ -76,17 +76,17 @@ struct HumanBodyParams {
 };
 
 /// The six capsules of one person.
-struct HumanCapsules {
+struct PersonCapsules {
   std::int32_t body_id = -1;
-  std::array<safety::Capsule, kNumHumanCapsules> capsules{};
+  std::array<Capsule, kNumHumanCapsules> capsules{};
   std::array<CapsuleQuality, kNumHumanCapsules> quality{};
 
-  [[nodiscard]] const safety::Capsule& operator[](HumanPart p) const { return capsules[static_cast<std::size_t>(p)]; }
+  [[nodiscard]] const Capsule& operator[](HumanPart p) const { return capsules[static_cast<std::size_t>(p)]; }
 };
 
 /// Builds the capsules of `skeleton` into `out`. Returns false, leaving `out` unspecified, when
 /// the torso cannot be placed (no neck and no shoulder present): the person is unknown.
 /// `params` must be valid (validate()).
-[[nodiscard]] bool human_capsules_from_skeleton(const Skeleton& skeleton, const HumanBodyParams& params, HumanCapsules& out) noexcept;
+[[nodiscard]] bool human_capsules_from_skeleton(const Skeleton& skeleton, const HumanBodyParams& params, PersonCapsules& out) noexcept;
 
 }  // namespace dynzone::perception

@@ -8,15 +8,15 @@
 namespace dynzone::perception {
 namespace {
 
-Eigen::Vector3d mean_position(std::span<const safety::Capsule> person) {
+Eigen::Vector3d mean_position(std::span<const Capsule> person) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (const safety::Capsule& c : person) sum += c.axis.a_m + c.axis.b_m;
+  for (const Capsule& c : person) sum += c.axis.a_m + c.axis.b_m;
   return sum / (2.0 * static_cast<double>(person.size()));
 }
 
-double surface_to_axis_m(std::span<const safety::Capsule> person) {
+double surface_to_axis_m(std::span<const Capsule> person) {
   double d = std::numeric_limits<double>::infinity();
-  for (const safety::Capsule& c : person) d = std::min(d, safety::horizontal_distance_to_z_axis_m(c.axis) - c.radius_m);
+  for (const Capsule& c : person) d = std::min(d, horizontal_distance_to_z_axis_m(c.axis) - c.radius_m);
   return d;
 }
 
@@ -39,23 +39,22 @@ PersonTracker::PersonTracker(const PersonTrackerParams& params) : params_(params
 void PersonTracker::reset() {
   num_tracks_ = 0;
   any_list_ = false;
-  fault_ = safety::HumanFault::kNone;
+  fault_ = HumanFault::kNone;
   summary_.tracked = summary_.unseen = 0;
   summary_.longest_unseen_s = summary_.nearest_unseen_m = summary_.fastest_mps = 0.0;
 }
 
-void PersonTracker::update(std::span<const safety::Capsule> people, double capture_s, double arrival_s, safety::HumanFault fault) {
+void PersonTracker::update(std::span<const Capsule> people, double capture_s, double arrival_s, HumanFault fault) {
   ++summary_.lists;
   if (any_list_ && !(capture_s >= newest_capture_s_) && std::isfinite(capture_s) && capture_s <= arrival_s)
     return;  // captured before the newest list: out of order, nothing new
   any_list_ = true;
   newest_arrival_s_ = arrival_s;
-  if (fault == safety::HumanFault::kNone && !(std::isfinite(capture_s) && capture_s <= arrival_s))
-    fault = safety::HumanFault::kBadTimestamp;
+  if (fault == HumanFault::kNone && !(std::isfinite(capture_s) && capture_s <= arrival_s)) fault = HumanFault::kBadTimestamp;
   const int n_people = static_cast<int>(people.size() / kNumHumanCapsules);
-  if (fault == safety::HumanFault::kNone && n_people > kMaxTrackedPeople) fault = safety::HumanFault::kTooManyPeople;
+  if (fault == HumanFault::kNone && n_people > kMaxTrackedPeople) fault = HumanFault::kTooManyPeople;
   fault_ = fault;
-  if (fault != safety::HumanFault::kNone) return;  // not trusted: the tracks stay as they were
+  if (fault != HumanFault::kNone) return;  // not trusted: the tracks stay as they were
 
   // Candidate pairs (distance, track, person) that the person could be, nearest first.
   struct Pair {
@@ -83,7 +82,7 @@ void PersonTracker::update(std::span<const safety::Capsule> people, double captu
     }
 
   auto sight = [&](Track& t, int j, bool fresh) {
-    const std::span<const safety::Capsule> person = people.subspan(static_cast<size_t>(j) * kNumHumanCapsules, kNumHumanCapsules);
+    const std::span<const Capsule> person = people.subspan(static_cast<size_t>(j) * kNumHumanCapsules, kNumHumanCapsules);
     std::copy(person.begin(), person.end(), t.capsules.begin());
     t.position_m = position[j];
     t.capture_s = capture_s;
@@ -150,7 +149,7 @@ void PersonTracker::update(std::span<const safety::Capsule> people, double captu
     fits = keep(t);
   }
   if (!fits) {
-    fault_ = safety::HumanFault::kTooManyPeople;
+    fault_ = HumanFault::kTooManyPeople;
     return;
   }
   tracks_ = next;
@@ -173,7 +172,7 @@ void PersonTracker::update(std::span<const safety::Capsule> people, double captu
   }
 }
 
-void PersonTracker::observe(double t_s, safety::HumanInput& input, safety::HumanCapsules* sighted) const {
+void PersonTracker::observe(double t_s, HumanInput& input, HumanCapsules* sighted) const {
   input.known = any_list_;
   input.fault = fault_;
   input.capsules.count = 0;
@@ -187,7 +186,7 @@ void PersonTracker::observe(double t_s, safety::HumanInput& input, safety::Human
   for (int i = 0; i < num_tracks_; ++i) {
     const Track& t = tracks_[i];
     const double grow_m = params_.v_human_mps * (newest_capture_s_ - t.capture_s);
-    for (const safety::Capsule& c : t.capsules) {
+    for (const Capsule& c : t.capsules) {
       input.capsules.capsules[input.capsules.count++] = {c.axis, c.radius_m + grow_m};
       if (sighted) sighted->capsules[sighted->count++] = c;
     }

@@ -41,7 +41,7 @@
 // Real-time contract: update() and observe() do not allocate, throw or do I/O.
 
 #include "perception/human_capsules.hpp"
-#include "safety/supervisor.hpp"
+#include "core/human_input.hpp"
 
 #include <array>
 #include <span>
@@ -49,7 +49,7 @@
 namespace dynzone::perception {
 
 /// The most people tracked at once: the supervisor's capsule capacity.
-inline constexpr int kMaxTrackedPeople = safety::kMaxHumanCapsules / kNumHumanCapsules;
+inline constexpr int kMaxTrackedPeople = kMaxHumanCapsules / kNumHumanCapsules;
 
 struct PersonTrackerParams {
   double v_human_mps = 1.6;     ///< Growth of an unseen person's reach (the supervisor's v_h).
@@ -80,13 +80,12 @@ class PersonTracker {
   /// A new list: `people` holds kNumHumanCapsules capsules per person in the base frame
   /// (people.size() a multiple of it), captured at capture_s, arrived at arrival_s (session
   /// clock, non-decreasing arrivals). `fault` marks a list that cannot be trusted (see the top).
-  void update(std::span<const safety::Capsule> people, double capture_s, double arrival_s,
-              safety::HumanFault fault = safety::HumanFault::kNone);
+  void update(std::span<const Capsule> people, double capture_s, double arrival_s, HumanFault fault = HumanFault::kNone);
 
   /// The supervisor's input at t_s: every track's capsules (grown as at the top), age, gap,
   /// fault. `sighted` (optional) receives the newest sighting of every track, not grown: the best
   /// estimate of where people are, for distances and contacts in metrics.
-  void observe(double t_s, safety::HumanInput& input, safety::HumanCapsules* sighted = nullptr) const;
+  void observe(double t_s, HumanInput& input, HumanCapsules* sighted = nullptr) const;
 
   /// Forgets every track (a new scene); the counters stay.
   void reset();
@@ -95,7 +94,7 @@ class PersonTracker {
 
  private:
   struct Track {
-    std::array<safety::Capsule, kNumHumanCapsules> capsules{};
+    std::array<Capsule, kNumHumanCapsules> capsules{};
     Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // mean of the capsule end points
     double capture_s = 0.0;                                // last seen
     double surface_to_axis_m = 0.0;                        // nearest capsule surface to the base's z axis
@@ -110,7 +109,7 @@ class PersonTracker {
   bool any_list_ = false;
   double newest_capture_s_ = 0.0;
   double newest_arrival_s_ = 0.0;
-  safety::HumanFault fault_ = safety::HumanFault::kNone;
+  HumanFault fault_ = HumanFault::kNone;
   TrackSummary summary_;
 };
 

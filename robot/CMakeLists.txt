@@ -12,7 +12,7 @@ add_library(dynzone_robot
 )
 target_include_directories(dynzone_robot PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dynzone_robot
-  PUBLIC Eigen3::Eigen
+  PUBLIC dynzone_core Eigen3::Eigen
   PRIVATE yaml-cpp urdfdom::urdfdom_model dynzone_warnings)
 # The dynamics and kinematics are the hot path of every supervisor cycle.
 set_source_files_properties(dynamics.cpp kinematics.cpp PROPERTIES COMPILE_OPTIONS "-O3")

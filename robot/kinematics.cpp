@@ -60,7 +60,7 @@ RobotCapsules robot_capsules(const Model& model, const LinkPoses& poses) {
   RobotCapsules out;
   for (int k = 0; k < kNumCapsules; ++k) {
     const CapsuleSpec& c = model.capsules[k];
-    out[k] = CapsulePose{poses.X_BaseLink[c.link] * c.a_Link_m, poses.X_BaseLink[c.link] * c.b_Link_m, c.radius_m};
+    out[k] = Capsule{{poses.X_BaseLink[c.link] * c.a_Link_m, poses.X_BaseLink[c.link] * c.b_Link_m}, c.radius_m};
   }
   return out;
 }

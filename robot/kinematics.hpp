@@ -4,6 +4,7 @@
 //
 // Real-time contract: fixed-size results, no allocation, no exceptions.
 
+#include "core/capsule.hpp"
 #include "robot/model.hpp"
 
 #include <array>
@@ -23,13 +24,8 @@ struct LinkVelocities {
   std::array<Eigen::Vector3d, kNumJoints + 1> v_BaseOrigin_Base_mps;
 };
 
-/// A robot capsule placed in the base frame.
-struct CapsulePose {
-  Eigen::Vector3d a_Base_m;
-  Eigen::Vector3d b_Base_m;
-  double radius_m = 0.0;
-};
-using RobotCapsules = std::array<CapsulePose, kNumCapsules>;
+/// The robot's capsules placed in the base frame (Model::capsules at a configuration).
+using RobotCapsules = std::array<Capsule, kNumCapsules>;
 
 LinkPoses forward_kinematics(const Model& model, const Vector7d& q_rad);
 

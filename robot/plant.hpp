@@ -1,7 +1,7 @@
 #pragma once
 // The robot a session drives, whichever it is: the Bullet Panda in this process
 // (robot/bullet_plant.hpp) or a Panda behind drake-franka-driver over LCM (bridge/lcm_panda.hpp).
-// The session runner (sim/sim_runner.hpp) calls, every control step, measure() and then apply()
+// The session runner (session/session.hpp) calls, every control step, measure() and then apply()
 // with the supervisor's reference; it does not know which plant it drives.
 //
 // Faults. A plant that cannot vouch for its measured state says so: the state is NaN and the

@@ -24,15 +24,11 @@
 
 #include "robot/kinematics.hpp"
 #include "robot/trajectory.hpp"
-#include "safety/geometry.hpp"
+#include "core/human_input.hpp"
 
 #include <array>
 
 namespace dynzone::safety {
-
-/// Six capsules per person (paper §4.3) for up to ten people, the most a skeleton list may carry
-/// (perception::SkeletonLimits::max_bodies).
-inline constexpr int kMaxHumanCapsules = 60;
 
 enum class DirectedSpeed {
   kEndCaps,       ///< The paper's eq. (9): the end-cap extreme points.
@@ -50,12 +46,6 @@ struct SeparationParams {
 
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
-};
-
-/// The human as up to kMaxHumanCapsules capsules in the robot base frame.
-struct HumanCapsules {
-  std::array<Capsule, kMaxHumanCapsules> capsules{};
-  int count = 0;
 };
 
 /// One robot capsule's zone and the terms it is made of.

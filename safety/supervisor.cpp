@@ -85,20 +85,6 @@ const char* to_string(CycleStatus status) {
   return "unknown";
 }
 
-const char* to_string(HumanFault fault) {
-  switch (fault) {
-    case HumanFault::kNone:
-      return "none";
-    case HumanFault::kUnplaceable:
-      return "unplaceable";
-    case HumanFault::kTooManyPeople:
-      return "too_many_people";
-    case HumanFault::kBadTimestamp:
-      return "bad_timestamp";
-  }
-  return "unknown";
-}
-
 bool forces_stop(CycleStatus status) { return status != CycleStatus::kOk && status != CycleStatus::kSolverFallback; }
 
 void SupervisorParams::validate() const {
@@ -268,7 +254,7 @@ void Supervisor::size_zones(double t0_s, const Ref& reference, const HumanInput&
     for (int k = 0; k < robot::kNumCapsules; ++k) {
       const StaticZoneTerms& s = static_zones_[k];
       ZoneTerms& z = out_.zones[k];
-      z = ZoneTerms{Capsule{Segment{caps[k].a_Base_m, caps[k].b_Base_m}, 0.0}, s.r_v_m, s.S_r_m, s.S_s_m, s.S_h_m, 0.0};
+      z = ZoneTerms{Capsule{caps[k].axis, 0.0}, s.r_v_m, s.S_r_m, s.S_s_m, s.S_h_m, 0.0};
       z.r_sz_m = s.r_sz_m + (sep.xi_m - params_.separation.xi_m);
       z.zone.radius_m = z.r_sz_m;
     }
@@ -330,7 +316,7 @@ bool Supervisor::lookahead_clear(double t0_s, const HumanInput& human, ZoneCheck
       for (int k = 0; k < robot::kNumCapsules; ++k) {
         const StaticZoneTerms& z = static_zones_[k];
         const double r = z.r_sz_m + (sep.xi_m - params_.separation.xi_m);
-        zones[k] = ZoneTerms{Capsule{Segment{caps[k].a_Base_m, caps[k].b_Base_m}, r}, z.r_v_m, z.S_r_m, z.S_s_m, z.S_h_m, r};
+        zones[k] = ZoneTerms{Capsule{caps[k].axis, r}, z.r_v_m, z.S_r_m, z.S_s_m, z.S_h_m, r};
       }
       check = check_zones(zones, human.capsules);
     } else {

@@ -53,6 +53,7 @@
 #include "robot/model.hpp"
 #include "robot/trajectory.hpp"
 #include "safety/ipopt_stop_time.hpp"
+#include "core/human_input.hpp"
 #include "safety/separation.hpp"
 #include "safety/static_zones.hpp"
 #include "safety/stop_time.hpp"
@@ -130,24 +131,6 @@ struct SupervisorParams {
 
   /// Throws std::invalid_argument naming the first field out of range (all sub-structs too).
   void validate() const;
-};
-
-/// Why a human source cannot vouch for its data (each stops the robot, kHumanInvalid).
-enum class HumanFault {
-  kNone,
-  kUnplaceable,    ///< A person was reported whose torso cannot be placed (no neck, no shoulder).
-  kTooManyPeople,  ///< More people tracked than kMaxHumanCapsules allows.
-  kBadTimestamp,   ///< The newest list's capture time lies after its publication.
-};
-const char* to_string(HumanFault fault);
-
-/// The human as the supervisor sees it this cycle.
-struct HumanInput {
-  HumanCapsules capsules;
-  double age_s = 0.0;  ///< Since the capture of the newest data; its reach grows by v_h * age.
-  double gap_s = 0.0;  ///< Since the newest list arrived (<= age_s).
-  bool known = false;  ///< False until a source has delivered anything.
-  HumanFault fault = HumanFault::kNone;
 };
 
 /// Everything one cycle decided and measured; telemetry and metrics read it.

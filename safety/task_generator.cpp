@@ -3,7 +3,7 @@
 #include "robot/dynamics.hpp"
 #include "robot/kinematics.hpp"
 #include "robot/trajectory.hpp"
-#include "safety/geometry.hpp"
+#include "core/capsule.hpp"
 
 #include <cmath>
 #include <random>
@@ -44,8 +44,8 @@ void count(TaskRejections& r, Verdict v) {
 
 bool pairs_apart(const robot::RobotCapsules& caps, double min_gap_m) {
   for (const auto& pair : kSelfCollisionPairs) {
-    const Capsule a{caps[pair[0]].a_Base_m, caps[pair[0]].b_Base_m, caps[pair[0]].radius_m};
-    const Capsule b{caps[pair[1]].a_Base_m, caps[pair[1]].b_Base_m, caps[pair[1]].radius_m};
+    const Capsule& a = caps[pair[0]];
+    const Capsule& b = caps[pair[1]];
     if (!(capsule_distance_m(a, b) >= min_gap_m)) return false;
   }
   return true;
@@ -56,7 +56,7 @@ Verdict collision_verdict(const robot::Model& model, const Vector7d& q, const Ta
   if (!pairs_apart(caps, p.min_capsule_gap_m)) return Verdict::kSelfCollision;
   // The base capsule stands on the floor by construction; every other capsule stays above it.
   for (int k = 1; k < robot::kNumCapsules; ++k) {
-    const double lowest = std::min(caps[k].a_Base_m.z(), caps[k].b_Base_m.z()) - caps[k].radius_m;
+    const double lowest = std::min(caps[k].axis.a_m.z(), caps[k].axis.b_m.z()) - caps[k].radius_m;
     if (lowest < p.floor_z_m + p.min_capsule_gap_m) return Verdict::kFloor;
   }
   return Verdict::kOk;

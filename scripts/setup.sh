@@ -14,7 +14,7 @@ packages=(
   libglib2.0-dev                       # lcm.pc requires glib-2.0 and gthread-2.0; liblcm-dev does not pull it in
   clang libclang-rt-dev                # libFuzzer for scripts/fuzz-smoke
   clang-format                         # scripts/format (clang-format 14 on Debian 12: its output is the house style)
-  libosmesa6-dev                       # OSMesa (Mesa llvmpipe): the offscreen overlay renderer, app/render/
+  libosmesa6-dev                       # OSMesa (Mesa llvmpipe): the offscreen overlay renderer, render/
 )
 
 missing=()

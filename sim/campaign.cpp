@@ -195,16 +195,16 @@ Json stat_json(const Stat& s) {
 }
 
 template <typename F>
-Stat stat_over(const std::vector<const RunRecord*>& runs, F value) {
+Stat stat_over(const std::vector<const session::RunRecord*>& runs, F value) {
   std::vector<double> v;
   v.reserve(runs.size());
-  for (const RunRecord* r : runs) v.push_back(value(r->metrics));
+  for (const session::RunRecord* r : runs) v.push_back(value(r->metrics));
   return stat_of(v);
 }
 
-std::vector<const RunRecord*> runs_of(const std::vector<RunRecord>& runs, int approach) {
-  std::vector<const RunRecord*> out;
-  for (const RunRecord& r : runs)
+std::vector<const session::RunRecord*> runs_of(const std::vector<session::RunRecord>& runs, int approach) {
+  std::vector<const session::RunRecord*> out;
+  for (const session::RunRecord& r : runs)
     if (r.info.approach == approach) out.push_back(&r);
   return out;
 }
@@ -236,16 +236,16 @@ std::vector<Group> groups_of(const CampaignPlan& plan) {
   return g;
 }
 
-std::vector<const RunRecord*> runs_of(const std::vector<RunRecord>& runs, const Group& g) {
-  std::vector<const RunRecord*> out;
-  for (const RunRecord& r : runs)
+std::vector<const session::RunRecord*> runs_of(const std::vector<session::RunRecord>& runs, const Group& g) {
+  std::vector<const session::RunRecord*> out;
+  for (const session::RunRecord& r : runs)
     if (r.info.approach == g.approach && r.info.stop_end == robot::to_string(g.stop_end)) out.push_back(&r);
   return out;
 }
 
-std::vector<const RunRecord*> finished(const std::vector<const RunRecord*>& rs) {
-  std::vector<const RunRecord*> out;
-  for (const RunRecord* r : rs)
+std::vector<const session::RunRecord*> finished(const std::vector<const session::RunRecord*>& rs) {
+  std::vector<const session::RunRecord*> out;
+  for (const session::RunRecord* r : rs)
     if (r->metrics.finished) out.push_back(r);
   return out;
 }
@@ -257,10 +257,10 @@ struct EncounterCounts {
   double late_max_ms = 0.0;
 };
 
-EncounterCounts counts_of(const std::vector<const RunRecord*>& rs, double v_h) {
+EncounterCounts counts_of(const std::vector<const session::RunRecord*>& rs, double v_h) {
   EncounterCounts c;
-  for (const RunRecord* r : rs) {
-    const SimMetrics& m = r->metrics;
+  for (const session::RunRecord* r : rs) {
+    const session::SessionMetrics& m = r->metrics;
     c.unfinished += !m.finished;
     c.fast += m.human_fastest_mps > v_h;
     c.contacts += m.contacts_while_moving;
@@ -275,7 +275,7 @@ EncounterCounts counts_of(const std::vector<const RunRecord*>& rs, double v_h) {
   return c;
 }
 
-std::string encounter_summary_json(const CampaignPlan& plan, const std::vector<RunRecord>& runs) {
+std::string encounter_summary_json(const CampaignPlan& plan, const std::vector<session::RunRecord>& runs) {
   Json j;
   j["plan"] = Json::parse(plan.to_json());
   j["runs_expected"] = plan.num_jobs();
@@ -283,8 +283,8 @@ std::string encounter_summary_json(const CampaignPlan& plan, const std::vector<R
   j["complete"] = static_cast<int>(runs.size()) == plan.num_jobs();
   const EncounterCounts all = counts_of(
       [&] {
-        std::vector<const RunRecord*> v;
-        for (const RunRecord& r : runs) v.push_back(&r);
+        std::vector<const session::RunRecord*> v;
+        for (const session::RunRecord& r : runs) v.push_back(&r);
         return v;
       }(),
       plan.encounter.v_human_mps);
@@ -292,7 +292,7 @@ std::string encounter_summary_json(const CampaignPlan& plan, const std::vector<R
   j["contacts_fast_human"] = all.contacts_fast;
   Json per = Json::array();
   for (const Group& g : groups_of(plan)) {
-    const std::vector<const RunRecord*> rs = runs_of(runs, g);
+    const std::vector<const session::RunRecord*> rs = runs_of(runs, g);
     const EncounterCounts c = counts_of(rs, plan.encounter.v_human_mps);
     Json s;
     s["approach"] = g.approach;
@@ -304,15 +304,15 @@ std::string encounter_summary_json(const CampaignPlan& plan, const std::vector<R
     s["contacts_fast_human"] = c.contacts_fast;
     s["contacts_above_idle_speed"] = c.contacts_idle;
     s["encounters_with_contact"] = c.with_contact;
-    s["stops_per_min"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.stops_per_min; }));
-    s["r_stops"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return static_cast<double>(m.r_stops); }));
+    s["stops_per_min"] = stat_json(stat_over(rs, [](const session::SessionMetrics& m) { return m.stops_per_min; }));
+    s["r_stops"] = stat_json(stat_over(rs, [](const session::SessionMetrics& m) { return static_cast<double>(m.r_stops); }));
     s["stops_for_person"] = c.stops_person;
     s["stops_for_input"] = c.stops_input;
     s["stops_for_deadline"] = c.stops_deadline;
-    s["t_time_s"] = stat_json(stat_over(finished(rs), [](const SimMetrics& m) { return m.t_time_s; }));
-    s["r_idle_pct"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.r_idle_pct; }));
-    s["c_act_ws_pct"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.c_act_ws_pct; }));
-    s["min_distance_m"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.min_distance_m; }));
+    s["t_time_s"] = stat_json(stat_over(finished(rs), [](const session::SessionMetrics& m) { return m.t_time_s; }));
+    s["r_idle_pct"] = stat_json(stat_over(rs, [](const session::SessionMetrics& m) { return m.r_idle_pct; }));
+    s["c_act_ws_pct"] = stat_json(stat_over(rs, [](const session::SessionMetrics& m) { return m.c_act_ws_pct; }));
+    s["min_distance_m"] = stat_json(stat_over(rs, [](const session::SessionMetrics& m) { return m.min_distance_m; }));
     s["late_max_ms"] = c.late_max_ms;
     per.push_back(s);
   }
@@ -320,7 +320,7 @@ std::string encounter_summary_json(const CampaignPlan& plan, const std::vector<R
   return j.dump(2) + "\n";
 }
 
-std::string encounter_summary_markdown(const CampaignPlan& plan, const std::vector<RunRecord>& runs) {
+std::string encounter_summary_markdown(const CampaignPlan& plan, const std::vector<session::RunRecord>& runs) {
   std::ostringstream md;
   md << "# Encounter campaign summary\n\n"
      << plan.num_jobs() << " encounters (scenes of seeds " << plan.seed << "–" << plan.task_seed(plan.run_of(plan.num_jobs() - 1))
@@ -334,13 +334,15 @@ std::string encounter_summary_markdown(const CampaignPlan& plan, const std::vect
         "T-TIME [s] | R-IDLE [%] | stops: person / input / deadline | min. distance [m] |\n"
      << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Group& g : groups_of(plan)) {
-    const std::vector<const RunRecord*> rs = runs_of(runs, g);
+    const std::vector<const session::RunRecord*> rs = runs_of(runs, g);
     const EncounterCounts c = counts_of(rs, plan.encounter.v_human_mps);
     md << "| " << g.label() << " | " << rs.size() << " | " << c.contacts << " | " << c.contacts_fast << " (in " << c.fast
-       << " fast scenes) | " << c.unfinished << " | " << cell(stat_over(rs, [](const SimMetrics& m) { return m.stops_per_min; }), 1)
-       << " | " << cell(stat_over(finished(rs), [](const SimMetrics& m) { return m.t_time_s; }), 2) << " | "
-       << cell(stat_over(rs, [](const SimMetrics& m) { return m.r_idle_pct; }), 1) << " | " << c.stops_person << " / " << c.stops_input
-       << " / " << c.stops_deadline << " | " << fmt(stat_over(rs, [](const SimMetrics& m) { return m.min_distance_m; }).min, 3) << " |\n";
+       << " fast scenes) | " << c.unfinished << " | "
+       << cell(stat_over(rs, [](const session::SessionMetrics& m) { return m.stops_per_min; }), 1) << " | "
+       << cell(stat_over(finished(rs), [](const session::SessionMetrics& m) { return m.t_time_s; }), 2) << " | "
+       << cell(stat_over(rs, [](const session::SessionMetrics& m) { return m.r_idle_pct; }), 1) << " | " << c.stops_person << " / "
+       << c.stops_input << " / " << c.stops_deadline << " | "
+       << fmt(stat_over(rs, [](const session::SessionMetrics& m) { return m.min_distance_m; }).min, 3) << " |\n";
   }
   return md.str();
 }
@@ -729,32 +731,20 @@ void CampaignOptions::validate() const {
   if (worker_argv.empty()) throw std::invalid_argument("no worker command");
 }
 
-void ensure_writable_dir(const std::string& dir) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create the output folder '" + dir + "': " + ec.message());
-  if (!fs::is_directory(dir)) throw std::runtime_error("the output folder '" + dir + "' is not a folder");
-  const std::string probe = dir + "/.dynzone_write_test." + std::to_string(::getpid());
-  std::FILE* f = std::fopen(probe.c_str(), "w");
-  if (!f) throw std::runtime_error("the output folder '" + dir + "' is not writable: " + std::strerror(errno));
-  std::fclose(f);
-  fs::remove(probe, ec);
-}
-
 CampaignPlan load_plan(const std::string& dir) {
   const std::string path = dir + "/campaign.json";
   if (!fs::is_regular_file(path)) throw std::runtime_error("'" + dir + "' is not a campaign folder (no campaign.json)");
   return CampaignPlan::from_json(read_file(path), path);
 }
 
-std::vector<RunRecord> load_runs(const std::string& dir, const CampaignPlan& plan) {
-  std::vector<RunRecord> out;
+std::vector<session::RunRecord> load_runs(const std::string& dir, const CampaignPlan& plan) {
+  std::vector<session::RunRecord> out;
   for (int job = 0; job < plan.num_jobs(); ++job) {
     const std::string path = run_path(dir, plan, job);
     if (!fs::exists(path)) continue;
-    RunRecord r;
+    session::RunRecord r;
     r.job = job;
-    metrics_from_json(read_file(path), path, r.info, r.metrics);
+    session::metrics_from_json(read_file(path), path, r.info, r.metrics);
     if (r.info.approach != plan.approach_of(job) || r.info.run != plan.run_of(job) ||
         r.info.seed != static_cast<std::int64_t>(plan.task_seed(plan.run_of(job))) || r.info.solver != safety::to_string(plan.solver) ||
         r.info.stop_end != robot::to_string(plan.stop_end_of(job)))
@@ -766,7 +756,7 @@ std::vector<RunRecord> load_runs(const std::string& dir, const CampaignPlan& pla
   return out;
 }
 
-std::string summary_json(const CampaignPlan& plan, const std::vector<RunRecord>& runs) {
+std::string summary_json(const CampaignPlan& plan, const std::vector<session::RunRecord>& runs) {
   if (plan.is_encounters()) return encounter_summary_json(plan, runs);
   Json j;
   j["plan"] = Json::parse(plan.to_json());
@@ -775,39 +765,39 @@ std::string summary_json(const CampaignPlan& plan, const std::vector<RunRecord>&
   j["complete"] = static_cast<int>(runs.size()) == plan.num_jobs();
   Json per = Json::array();
   for (int a : plan.approaches) {
-    const std::vector<const RunRecord*> rs = runs_of(runs, a);
+    const std::vector<const session::RunRecord*> rs = runs_of(runs, a);
     Json s;
     s["approach"] = a;
     s["runs"] = rs.size();
-    s["unfinished"] = std::count_if(rs.begin(), rs.end(), [](const RunRecord* r) { return !r->metrics.finished; });
-    s["t_stop_s"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.t_stop_rms_s; }));
+    s["unfinished"] = std::count_if(rs.begin(), rs.end(), [](const session::RunRecord* r) { return !r->metrics.finished; });
+    s["t_stop_s"] = stat_json(stat_over(rs, [](const session::SessionMetrics& m) { return m.t_stop_rms_s; }));
     Json r_sz = Json::array();
     for (int k = 0; k < robot::kNumCapsules; ++k)
-      r_sz.push_back(stat_json(stat_over(rs, [k](const SimMetrics& m) { return m.r_sz_rms_m[k]; })));
+      r_sz.push_back(stat_json(stat_over(rs, [k](const session::SessionMetrics& m) { return m.r_sz_rms_m[k]; })));
     s["r_sz_m"] = r_sz;
-    s["t_time_s"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.t_time_s; }));
-    s["r_idle_pct"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.r_idle_pct; }));
-    s["c_act_ws_pct"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.c_act_ws_pct; }));
-    s["r_stops"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return static_cast<double>(m.r_stops); }));
+    s["t_time_s"] = stat_json(stat_over(rs, [](const session::SessionMetrics& m) { return m.t_time_s; }));
+    s["r_idle_pct"] = stat_json(stat_over(rs, [](const session::SessionMetrics& m) { return m.r_idle_pct; }));
+    s["c_act_ws_pct"] = stat_json(stat_over(rs, [](const session::SessionMetrics& m) { return m.c_act_ws_pct; }));
+    s["r_stops"] = stat_json(stat_over(rs, [](const session::SessionMetrics& m) { return static_cast<double>(m.r_stops); }));
     int contacts = 0, clamped = 0;
-    for (const RunRecord* r : rs) contacts += r->metrics.contacts_while_moving, clamped += r->metrics.tau_clamped_steps;
+    for (const session::RunRecord* r : rs) contacts += r->metrics.contacts_while_moving, clamped += r->metrics.tau_clamped_steps;
     s["contacts_while_moving"] = contacts;
-    s["min_distance_m"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.min_distance_m; }));
+    s["min_distance_m"] = stat_json(stat_over(rs, [](const session::SessionMetrics& m) { return m.min_distance_m; }));
     Json tau = Json::array();
     for (int i = 0; i < robot::kNumJoints; ++i)
-      tau.push_back(stat_json(stat_over(rs, [i](const SimMetrics& m) { return m.tau_stop_max_Nm[i]; })));
+      tau.push_back(stat_json(stat_over(rs, [i](const session::SessionMetrics& m) { return m.tau_stop_max_Nm[i]; })));
     s["tau_stop_max_Nm"] = tau;
     s["tau_clamped_steps"] = clamped;
-    s["tracking_rms_rad"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.tracking_rms_rad; }));
-    s["tracking_max_rad"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.tracking_max_rad; }));
-    s["tracking_max_m"] = stat_json(stat_over(rs, [](const SimMetrics& m) { return m.tracking_max_m; }));
+    s["tracking_rms_rad"] = stat_json(stat_over(rs, [](const session::SessionMetrics& m) { return m.tracking_rms_rad; }));
+    s["tracking_max_rad"] = stat_json(stat_over(rs, [](const session::SessionMetrics& m) { return m.tracking_max_rad; }));
+    s["tracking_max_m"] = stat_json(stat_over(rs, [](const session::SessionMetrics& m) { return m.tracking_max_m; }));
     per.push_back(s);
   }
   j["approaches"] = per;
   return j.dump(2) + "\n";
 }
 
-std::string summary_markdown(const CampaignPlan& plan, const std::vector<RunRecord>& runs) {
+std::string summary_markdown(const CampaignPlan& plan, const std::vector<session::RunRecord>& runs) {
   if (plan.is_encounters()) return encounter_summary_markdown(plan, runs);
   std::ostringstream md;
   md << "# Campaign summary\n\n"
@@ -821,35 +811,35 @@ std::string summary_markdown(const CampaignPlan& plan, const std::vector<RunReco
         "|\n"
      << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (int a : plan.approaches) {
-    const std::vector<const RunRecord*> rs = runs_of(runs, a);
-    md << "| (" << a << ") | " << cell(stat_over(rs, [](const SimMetrics& m) { return m.t_stop_rms_s; }), 3);
+    const std::vector<const session::RunRecord*> rs = runs_of(runs, a);
+    md << "| (" << a << ") | " << cell(stat_over(rs, [](const session::SessionMetrics& m) { return m.t_stop_rms_s; }), 3);
     for (int k = 0; k < robot::kNumCapsules; ++k)
-      md << " | " << cell(stat_over(rs, [k](const SimMetrics& m) { return m.r_sz_rms_m[k]; }), 3);
-    md << " | " << cell(stat_over(rs, [](const SimMetrics& m) { return m.t_time_s; }), 2) << " | "
-       << cell(stat_over(rs, [](const SimMetrics& m) { return m.r_idle_pct; }), 1) << " | "
-       << cell(stat_over(rs, [](const SimMetrics& m) { return m.c_act_ws_pct; }), 1) << " | "
-       << cell(stat_over(rs, [](const SimMetrics& m) { return static_cast<double>(m.r_stops); }), 1) << " |\n";
+      md << " | " << cell(stat_over(rs, [k](const session::SessionMetrics& m) { return m.r_sz_rms_m[k]; }), 3);
+    md << " | " << cell(stat_over(rs, [](const session::SessionMetrics& m) { return m.t_time_s; }), 2) << " | "
+       << cell(stat_over(rs, [](const session::SessionMetrics& m) { return m.r_idle_pct; }), 1) << " | "
+       << cell(stat_over(rs, [](const session::SessionMetrics& m) { return m.c_act_ws_pct; }), 1) << " | "
+       << cell(stat_over(rs, [](const session::SessionMetrics& m) { return static_cast<double>(m.r_stops); }), 1) << " |\n";
   }
   md << "\n## Safety and tracking\n\n"
      << "| Approach | runs | unfinished | contacts while moving | min. distance [m] | max. tracking RMS [rad] | torque-clamped steps |"
      << " max. \\|τ\\| braking, joints 1–7 [Nm] |\n|---|---|---|---|---|---|---|---|\n";
   for (int a : plan.approaches) {
-    const std::vector<const RunRecord*> rs = runs_of(runs, a);
+    const std::vector<const session::RunRecord*> rs = runs_of(runs, a);
     int unfinished = 0, contacts = 0, clamped = 0;
-    for (const RunRecord* r : rs)
+    for (const session::RunRecord* r : rs)
       unfinished += !r->metrics.finished, contacts += r->metrics.contacts_while_moving, clamped += r->metrics.tau_clamped_steps;
     md << "| (" << a << ") | " << rs.size() << " | " << unfinished << " | " << contacts << " | "
-       << fmt(stat_over(rs, [](const SimMetrics& m) { return m.min_distance_m; }).min, 3) << " | "
-       << fmt(stat_over(rs, [](const SimMetrics& m) { return m.tracking_rms_rad; }).max, 6) << " | " << clamped << " |";
+       << fmt(stat_over(rs, [](const session::SessionMetrics& m) { return m.min_distance_m; }).min, 3) << " | "
+       << fmt(stat_over(rs, [](const session::SessionMetrics& m) { return m.tracking_rms_rad; }).max, 6) << " | " << clamped << " |";
     for (int i = 0; i < robot::kNumJoints; ++i)
-      md << (i ? " / " : " ") << fmt(stat_over(rs, [i](const SimMetrics& m) { return m.tau_stop_max_Nm[i]; }).max, 1);
+      md << (i ? " / " : " ") << fmt(stat_over(rs, [i](const session::SessionMetrics& m) { return m.tau_stop_max_Nm[i]; }).max, 1);
     md << " |\n";
   }
   return md.str();
 }
 
-std::string write_summary(const std::string& dir, const robot::Model& model, const CampaignPlan& plan, const std::vector<RunRecord>& runs,
-                          bool plots) {
+std::string write_summary(const std::string& dir, const robot::Model& model, const CampaignPlan& plan,
+                          const std::vector<session::RunRecord>& runs, bool plots) {
   write_file_atomic(dir + "/summary.json", summary_json(plan, runs));
   write_file_atomic(dir + "/summary.md", summary_markdown(plan, runs));
   write_file_atomic(dir + "/runs.csv", runs_csv(runs));
@@ -857,7 +847,7 @@ std::string write_summary(const std::string& dir, const robot::Model& model, con
   if (plan.is_encounters()) {
     std::vector<RunGroup> groups;
     for (const Group& g : groups_of(plan))
-      groups.push_back({g.label(), [a = g.approach, e = std::string(robot::to_string(g.stop_end))](const RunRecord& r) {
+      groups.push_back({g.label(), [a = g.approach, e = std::string(robot::to_string(g.stop_end))](const session::RunRecord& r) {
                           return r.info.approach == a && r.info.stop_end == e;
                         }});
     return write_encounter_plots(dir, runs, groups, plan.encounter.v_human_mps);
@@ -892,21 +882,21 @@ void run_campaign_worker(const robot::Model& model, const std::string& dir, int 
     }
     try {
       const int run = plan.run_of(job), approach = plan.approach_of(job);
-      RunInfo info;
+      session::RunInfo info;
       info.approach = approach;
       info.solver = safety::to_string(plan.solver);
       info.stop_end = robot::to_string(plan.stop_end_of(job));
       info.task = plan.is_encounters() ? "encounter" : "random";
       info.seed = static_cast<std::int64_t>(plan.task_seed(run));
       info.run = run;
-      SimResult result;
+      session::SessionResult result;
       std::string text;
       if (plan.is_encounters()) {
         const EncounterScene scene = make_encounter(model, plan.task_seed(run), plan.encounter);
         SimConfig config = encounter_config(scene, static_cast<safety::Approach>(approach), plan.stop_end_of(job));
         config.supervisor.solver = plan.solver;
         result = run_encounter(model, scene, config);
-        Json j = Json::parse(metrics_to_json(info, result.metrics));
+        Json j = Json::parse(session::metrics_to_json(info, result.metrics));
         j["encounter"] = Json::parse(encounter_json(scene));
         text = j.dump(2) + "\n";
       } else {
@@ -915,7 +905,7 @@ void run_campaign_worker(const robot::Model& model, const std::string& dir, int 
         const safety::GeneratedTask task = safety::generate_random_task(model, plan.task_seed(run), task_params);
         const robot::WaypointTrajectory trajectory(task.waypoints, task.t_wp_s);
         result = run_simulation(model, trajectory, sim_config(plan, approach));
-        text = metrics_to_json(info, result.metrics);
+        text = session::metrics_to_json(info, result.metrics);
       }
       const std::string path = run_path(dir, plan, job);
       std::error_code ec;
@@ -937,7 +927,7 @@ CampaignReport run_campaign(const robot::Model& model, const CampaignOptions& op
   options.validate();
   const auto begin = std::chrono::steady_clock::now();
   const CampaignPlan& plan = options.plan;
-  ensure_writable_dir(options.out_dir);
+  session::ensure_writable_dir(options.out_dir);
   write_plan(options.out_dir, plan);
   for (int g = 0; g < std::min(plan.num_groups(), plan.num_jobs()); ++g) {
     std::error_code ec;
@@ -958,7 +948,7 @@ CampaignReport run_campaign(const robot::Model& model, const CampaignOptions& op
   load_runs(options.out_dir, plan);  // reject bad files a resume would keep before running new ones
   if (!pending.empty()) run_pool(options, pending, report);
 
-  const std::vector<RunRecord> runs = load_runs(options.out_dir, plan);
+  const std::vector<session::RunRecord> runs = load_runs(options.out_dir, plan);
   report.complete = static_cast<int>(runs.size()) == plan.num_jobs();
   report.plot_warning = write_summary(options.out_dir, model, plan, runs, options.plots && !report.interrupted);
   report.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
@@ -971,7 +961,7 @@ MergeReport merge_campaigns(const robot::Model& model, const std::vector<std::st
   for (const std::string& d : dirs)
     if (load_plan(d).to_json() != plan.to_json())
       throw std::runtime_error("'" + d + "' holds a different campaign from '" + dirs.front() + "' (campaign.json differs)");
-  ensure_writable_dir(out_dir);
+  session::ensure_writable_dir(out_dir);
   write_plan(out_dir, plan);
   MergeReport report;
   for (const std::string& d : dirs) {
@@ -990,7 +980,7 @@ MergeReport merge_campaigns(const robot::Model& model, const std::vector<std::st
       ++report.copied;
     }
   }
-  const std::vector<RunRecord> runs = load_runs(out_dir, plan);
+  const std::vector<session::RunRecord> runs = load_runs(out_dir, plan);
   report.runs = static_cast<int>(runs.size());
   report.complete = report.runs == plan.num_jobs();
   report.plot_warning = write_summary(out_dir, model, plan, runs, plots);

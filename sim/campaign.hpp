@@ -30,8 +30,8 @@
 #include "robot/model.hpp"
 #include "safety/supervisor.hpp"
 #include "sim/encounter.hpp"
-#include "sim/metrics.hpp"
-#include "sim/sim_runner.hpp"
+#include "session/metrics.hpp"
+#include "sim/simulation.hpp"
 
 #include <cstdint>
 #include <string>
@@ -126,18 +126,18 @@ CampaignReport run_campaign(const robot::Model& model, const CampaignOptions& op
 void run_campaign_worker(const robot::Model& model, const std::string& dir, int in_fd, int out_fd);
 
 /// The run files of `dir` that belong to its plan, in job order.
-std::vector<RunRecord> load_runs(const std::string& dir, const CampaignPlan& plan);
+std::vector<session::RunRecord> load_runs(const std::string& dir, const CampaignPlan& plan);
 CampaignPlan load_plan(const std::string& dir);
 
 /// summary.json: the plan, completeness and, per approach, the statistics (see the top).
-std::string summary_json(const CampaignPlan& plan, const std::vector<RunRecord>& runs);
+std::string summary_json(const CampaignPlan& plan, const std::vector<session::RunRecord>& runs);
 /// summary.md: the paper's Table 2 layout, then the safety figures.
-std::string summary_markdown(const CampaignPlan& plan, const std::vector<RunRecord>& runs);
+std::string summary_markdown(const CampaignPlan& plan, const std::vector<session::RunRecord>& runs);
 
 /// Writes summary.json, summary.md, runs.csv and (if `plots`) the box plots; returns a warning
 /// when gnuplot could not make them. The model gives fig11 its torque limits.
-std::string write_summary(const std::string& dir, const robot::Model& model, const CampaignPlan& plan, const std::vector<RunRecord>& runs,
-                          bool plots);
+std::string write_summary(const std::string& dir, const robot::Model& model, const CampaignPlan& plan,
+                          const std::vector<session::RunRecord>& runs, bool plots);
 
 struct MergeReport {
   int runs = 0;
@@ -148,8 +148,5 @@ struct MergeReport {
 /// Copies the run files of every folder into out_dir (which may be one of them) and writes the
 /// summary. The plans must be equal, and a run present in two folders must be identical.
 MergeReport merge_campaigns(const robot::Model& model, const std::vector<std::string>& dirs, const std::string& out_dir, bool plots);
-
-/// Creates `dir` if needed and checks that a file can be written in it; throws std::runtime_error.
-void ensure_writable_dir(const std::string& dir);
 
 }  // namespace dynzone::sim

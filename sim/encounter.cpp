@@ -130,15 +130,15 @@ bool inside(const std::vector<TrackerFaults::Span>& spans, double t_s) {
 }
 
 /// The largest distance an end point of the person's capsules moved between two instants.
-double max_end_point_shift_m(const perception::HumanCapsules& a, const perception::HumanCapsules& b) {
+double max_end_point_shift_m(const perception::PersonCapsules& a, const perception::PersonCapsules& b) {
   double m = 0.0;
   for (int c = 0; c < perception::kNumHumanCapsules; ++c)
     m = std::max({m, (a.capsules[c].axis.a_m - b.capsules[c].axis.a_m).norm(), (a.capsules[c].axis.b_m - b.capsules[c].axis.b_m).norm()});
   return m;
 }
 
-perception::HumanCapsules truth_capsules(const ScriptedPerson& person, double t_s, const perception::HumanBodyParams& body) {
-  perception::HumanCapsules c;
+perception::PersonCapsules truth_capsules(const ScriptedPerson& person, double t_s, const perception::HumanBodyParams& body) {
+  perception::PersonCapsules c;
   (void)perception::human_capsules_from_skeleton(person.skeleton(t_s, 1), body, c);  // every keypoint present: always placeable
   return c;
 }
@@ -324,9 +324,9 @@ EncounterScene make_encounter(const robot::Model& model, std::uint64_t seed, con
 
   // The truth's fastest point, on the runner's 1 ms grid.
   const perception::HumanBodyParams body;
-  perception::HumanCapsules before = truth_capsules(scene.person, 0.0, body);
+  perception::PersonCapsules before = truth_capsules(scene.person, 0.0, body);
   for (double t = 1e-3; t <= scene.script_end_s + 1e-3; t += 1e-3) {
-    const perception::HumanCapsules now = truth_capsules(scene.person, t, body);
+    const perception::PersonCapsules now = truth_capsules(scene.person, t, body);
     scene.max_true_speed_mps = std::max(scene.max_true_speed_mps, max_end_point_shift_m(now, before) / 1e-3);
     before = now;
   }
@@ -434,23 +434,23 @@ TrackerOutput tracker_output(const EncounterScene& scene) {
 
 EncounterHuman::EncounterHuman(const EncounterScene& scene, const perception::SkeletonSession& lists)
     : scene_(scene), faulty_(lists, [] {
-        RecordedHumanParams p;
+        perception::RecordedHumanParams p;
         p.loop = false;
         return p;
       }()) {}
 
 double EncounterHuman::end_time_s() const { return std::min(faulty_.end_time_s(), scene_.duration_s); }
 
-void EncounterHuman::observe(double t_s, HumanObservation& out) {
+void EncounterHuman::observe(double t_s, perception::HumanObservation& out) {
   faulty_.observe(t_s, out);
-  const perception::HumanCapsules person = truth_capsules(scene_.person, t_s, body_);
+  const perception::PersonCapsules person = truth_capsules(scene_.person, t_s, body_);
   out.sighted.count = 0;
-  for (const safety::Capsule& c : person.capsules) out.sighted.capsules[out.sighted.count++] = c;
+  for (const Capsule& c : person.capsules) out.sighted.capsules[out.sighted.count++] = c;
   if (scene_.has_bystander) {
-    const perception::HumanCapsules other = truth_capsules(scene_.bystander, t_s, body_);
-    for (const safety::Capsule& c : other.capsules) out.sighted.capsules[out.sighted.count++] = c;
+    const perception::PersonCapsules other = truth_capsules(scene_.bystander, t_s, body_);
+    for (const Capsule& c : other.capsules) out.sighted.capsules[out.sighted.count++] = c;
   }
-  perception::HumanCapsules before = person;
+  perception::PersonCapsules before = person;
   if (previous_t_s_ >= 0.0 && t_s > previous_t_s_) {
     for (int c = 0; c < perception::kNumHumanCapsules; ++c) before.capsules[c] = previous_truth_.capsules[c];
     out.true_speed_mps = max_end_point_shift_m(person, before) / (t_s - previous_t_s_);
@@ -474,13 +474,13 @@ SimConfig encounter_config(const EncounterScene& scene, safety::Approach approac
   return c;
 }
 
-SimResult run_encounter(const robot::Model& model, const EncounterScene& scene, const SimConfig& config) {
+session::SessionResult run_encounter(const robot::Model& model, const EncounterScene& scene, const SimConfig& config) {
   const TrackerOutput lists = tracker_output(scene);
   EncounterHuman human(scene, lists.session);
   const robot::WaypointTrajectory task(scene.waypoints, scene.t_wp_s);
-  SessionOptions options;
+  session::SessionOptions options;
   options.cycle_lateness_s = [&scene](long cycle) { return late_cycle_s(scene, cycle); };
-  return run_session(model, task, config, human, options);
+  return session::run_session(model, task, config, human, options);
 }
 
 }  // namespace dynzone::sim

@@ -33,10 +33,10 @@
 #include "robot/model.hpp"
 #include "safety/supervisor.hpp"
 #include "safety/task_generator.hpp"
-#include "sim/human_source.hpp"
-#include "sim/metrics.hpp"
-#include "sim/recorded_human.hpp"
-#include "sim/sim_runner.hpp"
+#include "perception/human_source.hpp"
+#include "session/metrics.hpp"
+#include "perception/recorded_human.hpp"
+#include "sim/simulation.hpp"
 
 #include <Eigen/Core>
 
@@ -148,18 +148,18 @@ TrackerOutput tracker_output(const EncounterScene& scene);
 
 /// The encounter's human source: the faulty lists through the recorded-human path (person
 /// tracker and all) for the supervisor; the truth for distances, contacts and speed.
-class EncounterHuman final : public HumanSource {
+class EncounterHuman final : public perception::HumanSource {
  public:
   /// `scene` must outlive the source; `lists` is copied.
   EncounterHuman(const EncounterScene& scene, const perception::SkeletonSession& lists);
-  void observe(double t_s, HumanObservation& out) override;
+  void observe(double t_s, perception::HumanObservation& out) override;
   [[nodiscard]] double end_time_s() const override;
 
  private:
   const EncounterScene& scene_;
-  RecordedHuman faulty_;
+  perception::RecordedHuman faulty_;
   perception::HumanBodyParams body_;
-  safety::HumanCapsules previous_truth_;
+  HumanCapsules previous_truth_;
   double previous_t_s_ = -1.0;
 };
 
@@ -174,6 +174,6 @@ double late_cycle_s(const EncounterScene& scene, long cycle);
 SimConfig encounter_config(const EncounterScene& scene, safety::Approach approach, robot::StopEnd stop_end);
 
 /// Runs a scene: run_session() with its human and its late cycles.
-SimResult run_encounter(const robot::Model& model, const EncounterScene& scene, const SimConfig& config);
+session::SessionResult run_encounter(const robot::Model& model, const EncounterScene& scene, const SimConfig& config);
 
 }  // namespace dynzone::sim

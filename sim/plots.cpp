@@ -54,10 +54,10 @@ std::string quoted(const std::string& s) {
 }
 
 /// Shaded stop periods and way-point lines, shared by every panel of a multiplot.
-std::string stop_and_waypoint_marks(const SeriesOutline& outline, const SimMetrics& metrics) {
+std::string stop_and_waypoint_marks(const session::SeriesOutline& outline, const session::SessionMetrics& metrics) {
   std::ostringstream s;
   int id = 1;
-  for (const Interval& i : outline.stop_periods)
+  for (const session::Interval& i : outline.stop_periods)
     s << "set object " << id++ << " rect from first " << i.begin_s << ", graph 0 to first " << i.end_s
       << ", graph 1 behind fc rgb '#d9d9d9' fs solid 1.0 noborder\n";
   id = 1;
@@ -71,33 +71,34 @@ std::string box_style() { return "set grid ytics\nunset key\nset offsets 0, 0, g
 /// The columns of runs.csv, in order (gnuplot's column(i) is index + 1).
 struct Column {
   std::string name;
-  std::function<double(const RunRecord&)> value;
+  std::function<double(const session::RunRecord&)> value;
 };
 
 const std::vector<Column>& run_columns() {
   static const std::vector<Column> columns = [] {
     std::vector<Column> c = {
-        {"approach", [](const RunRecord& r) { return double(r.info.approach); }},
-        {"run", [](const RunRecord& r) { return double(r.info.run); }},
-        {"seed", [](const RunRecord& r) { return double(r.info.seed); }},
-        {"finished", [](const RunRecord& r) { return r.metrics.finished ? 1.0 : 0.0; }},
-        {"t_time_s", [](const RunRecord& r) { return r.metrics.t_time_s; }},
-        {"r_idle_pct", [](const RunRecord& r) { return r.metrics.r_idle_pct; }},
-        {"c_act_ws_pct", [](const RunRecord& r) { return r.metrics.c_act_ws_pct; }},
-        {"r_stops", [](const RunRecord& r) { return double(r.metrics.r_stops); }},
-        {"t_stop_rms_s", [](const RunRecord& r) { return r.metrics.t_stop_rms_s; }},
+        {"approach", [](const session::RunRecord& r) { return double(r.info.approach); }},
+        {"run", [](const session::RunRecord& r) { return double(r.info.run); }},
+        {"seed", [](const session::RunRecord& r) { return double(r.info.seed); }},
+        {"finished", [](const session::RunRecord& r) { return r.metrics.finished ? 1.0 : 0.0; }},
+        {"t_time_s", [](const session::RunRecord& r) { return r.metrics.t_time_s; }},
+        {"r_idle_pct", [](const session::RunRecord& r) { return r.metrics.r_idle_pct; }},
+        {"c_act_ws_pct", [](const session::RunRecord& r) { return r.metrics.c_act_ws_pct; }},
+        {"r_stops", [](const session::RunRecord& r) { return double(r.metrics.r_stops); }},
+        {"t_stop_rms_s", [](const session::RunRecord& r) { return r.metrics.t_stop_rms_s; }},
     };
     for (int k = 0; k < robot::kNumCapsules; ++k)
-      c.push_back({"r_sz" + std::to_string(k + 1) + "_m", [k](const RunRecord& r) { return r.metrics.r_sz_rms_m[k]; }});
+      c.push_back({"r_sz" + std::to_string(k + 1) + "_m", [k](const session::RunRecord& r) { return r.metrics.r_sz_rms_m[k]; }});
     for (int i = 0; i < robot::kNumJoints; ++i)
-      c.push_back({"tau_stop_max" + std::to_string(i + 1) + "_Nm", [i](const RunRecord& r) { return r.metrics.tau_stop_max_Nm[i]; }});
-    c.push_back({"min_distance_m", [](const RunRecord& r) { return r.metrics.min_distance_m; }});
-    c.push_back({"contacts_while_moving", [](const RunRecord& r) { return double(r.metrics.contacts_while_moving); }});
-    c.push_back({"tracking_rms_rad", [](const RunRecord& r) { return r.metrics.tracking_rms_rad; }});
-    c.push_back({"stop_end_initial", [](const RunRecord& r) { return r.info.stop_end == "initial" ? 1.0 : 0.0; }});
-    c.push_back({"stops_per_min", [](const RunRecord& r) { return r.metrics.stops_per_min; }});
-    c.push_back({"contacts_fast_human", [](const RunRecord& r) { return double(r.metrics.contacts_fast_human); }});
-    c.push_back({"t_time_finished_s", [](const RunRecord& r) { return r.metrics.finished ? r.metrics.t_time_s : NAN; }});
+      c.push_back(
+          {"tau_stop_max" + std::to_string(i + 1) + "_Nm", [i](const session::RunRecord& r) { return r.metrics.tau_stop_max_Nm[i]; }});
+    c.push_back({"min_distance_m", [](const session::RunRecord& r) { return r.metrics.min_distance_m; }});
+    c.push_back({"contacts_while_moving", [](const session::RunRecord& r) { return double(r.metrics.contacts_while_moving); }});
+    c.push_back({"tracking_rms_rad", [](const session::RunRecord& r) { return r.metrics.tracking_rms_rad; }});
+    c.push_back({"stop_end_initial", [](const session::RunRecord& r) { return r.info.stop_end == "initial" ? 1.0 : 0.0; }});
+    c.push_back({"stops_per_min", [](const session::RunRecord& r) { return r.metrics.stops_per_min; }});
+    c.push_back({"contacts_fast_human", [](const session::RunRecord& r) { return double(r.metrics.contacts_fast_human); }});
+    c.push_back({"t_time_finished_s", [](const session::RunRecord& r) { return r.metrics.finished ? r.metrics.t_time_s : NAN; }});
     return c;
   }();
   return columns;
@@ -110,15 +111,15 @@ int column_number(const std::string& name) {
   throw std::logic_error("runs.csv has no column " + name);
 }
 
-bool defined(const std::vector<RunRecord>& runs, const RunGroup& group, int column) {
-  for (const RunRecord& r : runs)
+bool defined(const std::vector<session::RunRecord>& runs, const RunGroup& group, int column) {
+  for (const session::RunRecord& r : runs)
     if (group.member(r) && std::isfinite(run_columns()[column - 1].value(r))) return true;
   return false;
 }
 
 std::vector<RunGroup> approach_groups(const std::vector<int>& approaches) {
   std::vector<RunGroup> g;
-  for (int a : approaches) g.push_back({"(" + std::to_string(a) + ")", [a](const RunRecord& r) { return r.info.approach == a; }});
+  for (int a : approaches) g.push_back({"(" + std::to_string(a) + ")", [a](const session::RunRecord& r) { return r.info.approach == a; }});
   return g;
 }
 
@@ -127,8 +128,8 @@ std::vector<RunGroup> approach_groups(const std::vector<int>& approaches) {
 /// each, the groups in the key. The statistics come from box_stats() and are appended to
 /// `data` as data blocks ($box<id>, $out<id>; `id` counts them through a script), to be written
 /// before the multiplot. Boxes without a defined value are left out.
-std::string box_panel(const std::vector<RunRecord>& runs, const std::vector<RunGroup>& groups, const std::vector<std::string>& columns,
-                      const std::vector<std::string>& labels, int& id, std::ostringstream& data) {
+std::string box_panel(const std::vector<session::RunRecord>& runs, const std::vector<RunGroup>& groups,
+                      const std::vector<std::string>& columns, const std::vector<std::string>& labels, int& id, std::ostringstream& data) {
   const bool clustered = columns.size() > 1;
   const size_t n = groups.size(), clusters = clustered ? columns.size() : n;
   const double width = clustered ? 0.8 / static_cast<double>(n) : 0.5;
@@ -143,7 +144,7 @@ std::string box_panel(const std::vector<RunRecord>& runs, const std::vector<RunG
     for (size_t i = 0; i < n; ++i) {
       if (!defined(runs, groups[i], col)) continue;
       std::vector<double> values;
-      for (const RunRecord& r : runs)
+      for (const session::RunRecord& r : runs)
         if (groups[i].member(r)) values.push_back(run_columns()[col - 1].value(r));
       const BoxStats b = box_stats(values);
       const double x = clustered ? static_cast<double>(g + 1) + (static_cast<double>(i) - 0.5 * static_cast<double>(n - 1)) * width
@@ -199,7 +200,7 @@ BoxStats box_stats(const std::vector<double>& values) {
   return b;
 }
 
-std::string write_sim_plots(const std::string& dir, const SeriesOutline& outline, const SimMetrics& metrics,
+std::string write_sim_plots(const std::string& dir, const session::SeriesOutline& outline, const session::SessionMetrics& metrics,
                             const robot::Vector7d& tau_max_Nm, double r_ws_m) {
   const std::string marks = stop_and_waypoint_marks(outline, metrics);
   std::ostringstream g;
@@ -256,13 +257,13 @@ std::string write_sim_plots(const std::string& dir, const SeriesOutline& outline
   return warning;
 }
 
-std::string runs_csv(const std::vector<RunRecord>& runs) {
+std::string runs_csv(const std::vector<session::RunRecord>& runs) {
   std::ostringstream out;
   const std::vector<Column>& columns = run_columns();
   for (size_t i = 0; i < columns.size(); ++i) out << (i ? "," : "") << columns[i].name;
   out << "\n";
   char b[32];
-  for (const RunRecord& r : runs) {
+  for (const session::RunRecord& r : runs) {
     for (size_t i = 0; i < columns.size(); ++i) {
       const double v = columns[i].value(r);
       if (std::isnan(v))
@@ -276,14 +277,14 @@ std::string runs_csv(const std::vector<RunRecord>& runs) {
   return out.str();
 }
 
-std::string write_campaign_plots(const std::string& dir, const std::vector<RunRecord>& runs, const std::vector<int>& approaches,
+std::string write_campaign_plots(const std::string& dir, const std::vector<session::RunRecord>& runs, const std::vector<int>& approaches,
                                  const robot::Vector7d& tau_max_Nm) {
   std::vector<int> dynamic_approaches;
   for (int a : approaches)
     if (a != 3) dynamic_approaches.push_back(a);
   const std::vector<RunGroup> all = approach_groups(approaches), dynamic = approach_groups(dynamic_approaches);
-  const RunRecord* approach3 = nullptr;
-  for (const RunRecord& r : runs)
+  const session::RunRecord* approach3 = nullptr;
+  for (const session::RunRecord& r : runs)
     if (r.info.approach == 3) {
       approach3 = &r;
       break;
@@ -293,7 +294,7 @@ std::string write_campaign_plots(const std::string& dir, const std::vector<RunRe
   std::ostringstream title;
   title << "Box plots over the simulations";
   if (approach3 && panels_ab) {
-    const SimMetrics& m = approach3->metrics;
+    const session::SessionMetrics& m = approach3->metrics;
     char b[200];
     std::snprintf(b, sizeof b, "; Approach 3 (not in a, b) has fixed t_s = %.2f s, r_{SZ} = %.3f / %.3f / %.3f / %.3f m", m.t_stop_rms_s,
                   m.r_sz_rms_m[0], m.r_sz_rms_m[1], m.r_sz_rms_m[2], m.r_sz_rms_m[3]);
@@ -343,7 +344,7 @@ std::string write_campaign_plots(const std::string& dir, const std::vector<RunRe
   return warning;
 }
 
-std::string write_encounter_plots(const std::string& dir, const std::vector<RunRecord>& runs, const std::vector<RunGroup>& groups,
+std::string write_encounter_plots(const std::string& dir, const std::vector<session::RunRecord>& runs, const std::vector<RunGroup>& groups,
                                   double v_h_mps) {
   std::ostringstream data, panels;
   int id = 0;
@@ -352,7 +353,7 @@ std::string write_encounter_plots(const std::string& dir, const std::vector<RunR
   int most = 0;
   for (size_t g = 0; g < groups.size(); ++g) {
     int within = 0, fast = 0;
-    for (const RunRecord& r : runs)
+    for (const session::RunRecord& r : runs)
       if (groups[g].member(r)) within += r.metrics.contacts_while_moving, fast += r.metrics.contacts_fast_human;
     most = std::max({most, within, fast});
     data << g + 1 << " " << within << " " << fast << "\n";

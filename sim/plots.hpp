@@ -22,8 +22,8 @@
 // gnuplot's boxplot style, which spreads repeated outliers sideways across neighbouring boxes.
 
 #include "robot/model.hpp"
-#include "sim/metrics.hpp"
-#include "sim/series_files.hpp"
+#include "session/metrics.hpp"
+#include "session/series_files.hpp"
 
 #include <functional>
 #include <string>
@@ -32,10 +32,10 @@
 namespace dynzone::sim {
 
 /// fig7 and fig8 from DIR/control.csv and DIR/cycles.csv, with the stops, the x range and whether
-/// a heading is drawn from `outline` (sim/series_files.hpp: of a series in memory, or of one
+/// a heading is drawn from `outline` (session/series_files.hpp: of a series in memory, or of one
 /// streamed to those files). Returns an empty string, or a warning saying why gnuplot failed (the
 /// scripts are written regardless).
-std::string write_sim_plots(const std::string& dir, const SeriesOutline& outline, const SimMetrics& metrics,
+std::string write_sim_plots(const std::string& dir, const session::SeriesOutline& outline, const session::SessionMetrics& metrics,
                             const robot::Vector7d& tau_max_Nm, double r_ws_m);
 
 /// Box-plot statistics of the non-NaN values: quartiles by linear interpolation between the order
@@ -53,19 +53,19 @@ BoxStats box_stats(const std::vector<double>& values);
 /// Runs drawn together (one box per group): a label and which runs belong.
 struct RunGroup {
   std::string label;
-  std::function<bool(const RunRecord&)> member;
+  std::function<bool(const session::RunRecord&)> member;
 };
 
 /// runs.csv: one row per run, the columns fig10 and fig11 read (NaN for an undefined value).
-std::string runs_csv(const std::vector<RunRecord>& runs);
+std::string runs_csv(const std::vector<session::RunRecord>& runs);
 
 /// fig10 and fig11 from DIR/runs.csv, which must hold runs_csv(runs). Boxes without a defined
 /// value (e.g. torques of an approach that never stopped) are left out. Same return convention.
-std::string write_campaign_plots(const std::string& dir, const std::vector<RunRecord>& runs, const std::vector<int>& approaches,
+std::string write_campaign_plots(const std::string& dir, const std::vector<session::RunRecord>& runs, const std::vector<int>& approaches,
                                  const robot::Vector7d& tau_max_Nm);
 
 /// encounters.png from the runs of an encounter campaign (runs.csv beside it). Same return convention.
-std::string write_encounter_plots(const std::string& dir, const std::vector<RunRecord>& runs, const std::vector<RunGroup>& groups,
+std::string write_encounter_plots(const std::string& dir, const std::vector<session::RunRecord>& runs, const std::vector<RunGroup>& groups,
                                   double v_h_mps);
 
 }  // namespace dynzone::sim

@@ -137,10 +137,10 @@ SimulatedHuman::SimulatedHuman(const HumanParams& params) : params_(params) {
   // The fastest capsule end point over one lap, by central differences on a 1 ms grid.
   constexpr double kStep = 1e-3, kH = 1e-5;
   for (double t_s = 0.0; t_s < p.lap_time_s; t_s += kStep) {
-    const safety::HumanCapsules before = capsules(t_s - kH), after = capsules(t_s + kH);
+    const HumanCapsules before = capsules(t_s - kH), after = capsules(t_s + kH);
     for (int c = 0; c < kNumHumanCapsules; ++c) {
-      const safety::Segment& a = before.capsules[c].axis;
-      const safety::Segment& b = after.capsules[c].axis;
+      const Segment& a = before.capsules[c].axis;
+      const Segment& b = after.capsules[c].axis;
       const double speed = std::max((b.a_m - a.a_m).norm(), (b.b_m - a.b_m).norm()) / (2.0 * kH);
       if (speed > max_speed_mps_) {
         max_speed_mps_ = speed;
@@ -199,15 +199,15 @@ HumanPose SimulatedHuman::pose(double t_s) const {
   return out;
 }
 
-safety::HumanCapsules SimulatedHuman::capsules(double t_s) const { return capsules(params_.body, pose(t_s)); }
+HumanCapsules SimulatedHuman::capsules(double t_s) const { return capsules(params_.body, pose(t_s)); }
 
-safety::HumanCapsules SimulatedHuman::capsules(const HumanBody& body, const HumanPose& pose) {
+HumanCapsules SimulatedHuman::capsules(const HumanBody& body, const HumanPose& pose) {
   const Eigen::Vector3d p_BaseH(pose.p_Base_m.x(), pose.p_Base_m.y(), 0.0);
   const Eigen::Matrix3d R_BaseH = Eigen::AngleAxisd(pose.heading_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   auto to_base = [&](const Eigen::Vector3d& p_H) -> Eigen::Vector3d { return p_BaseH + R_BaseH * p_H; };
   const Eigen::Vector3d down(0.0, 0.0, -1.0);
 
-  safety::HumanCapsules out;
+  HumanCapsules out;
   out.count = kNumHumanCapsules;
   out.capsules[kChest] = {{to_base({0.0, 0.0, body.chest_radius_m}), to_base({0.0, 0.0, body.shoulder_height_m})}, body.chest_radius_m};
   out.capsules[kHead] = {{to_base({0.0, 0.0, body.chin_height_m}), to_base({0.0, 0.0, body.stature_m - body.head_radius_m})},
@@ -231,12 +231,12 @@ safety::HumanCapsules SimulatedHuman::capsules(const HumanBody& body, const Huma
   return out;
 }
 
-void SimulatedHumanSource::observe(double t_s, HumanObservation& out) {
+void SimulatedHumanSource::observe(double t_s, perception::HumanObservation& out) {
   const HumanPose pose = human_.pose(t_s);
   out.input.capsules = SimulatedHuman::capsules(human_.params().body, pose);
   out.input.age_s = out.input.gap_s = 0.0;
   out.input.known = true;
-  out.input.fault = safety::HumanFault::kNone;
+  out.input.fault = HumanFault::kNone;
   out.sighted = out.input.capsules;
   out.has_floor_pose = true;
   out.p_Base_m = pose.p_Base_m;

@@ -42,7 +42,7 @@
 // allocation-free.
 
 #include "safety/separation.hpp"
-#include "sim/human_source.hpp"
+#include "perception/human_source.hpp"
 
 #include <Eigen/Core>
 
@@ -113,7 +113,7 @@ struct HumanPose {
   ArmAngles left, right;
 };
 
-/// Capsule indices in HumanCapsules.
+/// Capsule indices in the human's HumanCapsules.
 enum HumanCapsule { kChest = 0, kHead, kLeftUpperArm, kLeftForearm, kRightUpperArm, kRightForearm, kNumHumanCapsules };
 const char* human_capsule_name(int index);
 
@@ -123,9 +123,9 @@ class SimulatedHuman {
   explicit SimulatedHuman(const HumanParams& params);
 
   HumanPose pose(double t_s) const;
-  safety::HumanCapsules capsules(double t_s) const;
+  HumanCapsules capsules(double t_s) const;
   /// The six capsules of `body` in `pose`, base frame.
-  static safety::HumanCapsules capsules(const HumanBody& body, const HumanPose& pose);
+  static HumanCapsules capsules(const HumanBody& body, const HumanPose& pose);
 
   double accel_time_s() const { return t_accel_s_; }  ///< t_a of every trapezoid.
   /// Fastest capsule axis end point over a lap [m/s] (central differences on a 1 ms grid), and
@@ -148,11 +148,11 @@ class SimulatedHuman {
 };
 
 /// The simulated human as a session's human source: exact capsules, age 0, always known.
-class SimulatedHumanSource final : public HumanSource {
+class SimulatedHumanSource final : public perception::HumanSource {
  public:
   /// `human` must outlive the source.
   explicit SimulatedHumanSource(const SimulatedHuman& human) : human_(human) {}
-  void observe(double t_s, HumanObservation& out) override;
+  void observe(double t_s, perception::HumanObservation& out) override;
 
  private:
   const SimulatedHuman& human_;

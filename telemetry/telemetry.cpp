@@ -147,7 +147,7 @@ struct TelemetryPublisher::Impl {
     state_msg.supervisor_state = state_code(c);
     send(kRobotStateChannel, state_msg);
 
-    const int n_human = std::clamp(c.human.count, 0, safety::kMaxHumanCapsules);
+    const int n_human = std::clamp(c.human.count, 0, kMaxHumanCapsules);
     zones_msg.utime = c.utime_us;
     zones_msg.approach = static_cast<std::int8_t>(c.approach);
     zones_msg.t_stop_s = c.t_stop_s;
@@ -167,7 +167,7 @@ struct TelemetryPublisher::Impl {
       m.S_h_m = t.S_h_m;
       m.r_sz_m = t.r_sz_m;
       double d = std::numeric_limits<double>::infinity();
-      for (int h = 0; h < n_human; ++h) d = std::min(d, safety::capsule_distance_m(t.zone, c.human.capsules[static_cast<size_t>(h)]));
+      for (int h = 0; h < n_human; ++h) d = std::min(d, capsule_distance_m(t.zone, c.human.capsules[static_cast<size_t>(h)]));
       m.distance_to_human_m = n_human > 0 ? d : std::numeric_limits<double>::infinity();
       m.intersects = n_human > 0 && d <= 0.0;
     }
@@ -185,7 +185,7 @@ struct TelemetryPublisher::Impl {
       for (int k = 0; k < 6; ++k) {
         const int h = 6 * b + k;
         if (h >= n_human) break;
-        const safety::Capsule& cap = c.human.capsules[static_cast<size_t>(h)];
+        const Capsule& cap = c.human.capsules[static_cast<size_t>(h)];
         copy3(body.capsules[k].a_m, cap.axis.a_m);
         copy3(body.capsules[k].b_m, cap.axis.b_m);
         body.capsules[k].radius_m = cap.radius_m;

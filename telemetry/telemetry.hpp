@@ -56,7 +56,7 @@ struct CycleSnapshot {
   int solver_iterations = 0;
   double compute_time_s = 0.0;
   safety::Zones zones{};
-  safety::HumanCapsules human;
+  HumanCapsules human;
 };
 
 /// Running session figures, as published on SESSION_METRICS.

@@ -29,12 +29,17 @@ function(dynzone_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
 
+# The rules of docs/architecture.md against the tree.
+dynzone_add_test(architecture_test SOURCES architecture_test.cpp)
+
+add_subdirectory(core)
 add_subdirectory(robot)
 add_subdirectory(calibration)
 add_subdirectory(safety)
 add_subdirectory(perception)
 add_subdirectory(lcmtypes)
 add_subdirectory(app)
+add_subdirectory(session)
 add_subdirectory(sim)
 add_subdirectory(render)
 add_subdirectory(telemetry)

@@ -9,10 +9,10 @@
 // to see what llvmpipe's worker threads add. Times are wall clock (UseRealTime). Results and
 // command: bench/README.md.
 #include "app/cli.hpp"
-#include "app/render/demo_scene.hpp"
-#include "app/render/osmesa_renderer.hpp"
-#include "app/render/overlay_sink.hpp"
-#include "app/render/video.hpp"
+#include "render/demo_scene.hpp"
+#include "render/osmesa_renderer.hpp"
+#include "render/overlay_sink.hpp"
+#include "render/video.hpp"
 #include "app/scenario.hpp"
 #include "bench/support/latency.hpp"
 #include "robot/model.hpp"
@@ -27,15 +27,15 @@
 #include <memory>
 #include <thread>
 
-namespace dynzone::app::render {
+namespace dynzone::render {
 namespace {
 
 struct Fixture {
-  robot::Model model = robot::load_model(default_urdf_path(), default_params_path());
+  robot::Model model = robot::load_model(app::default_urdf_path(), app::default_params_path());
   RenderScene scene;
   OsmesaRenderer renderer{demo_style()};
   Fixture() {
-    const Scenario table1 = load_scenario(data_dir() + "/scenarios/table1.yaml", model);
+    const app::Scenario table1 = app::load_scenario(app::data_dir() + "/scenarios/table1.yaml", model);
     DemoScene demo(model, table1.waypoints_rad, table1.t_wp_s);
     for (int k = 0; k < 90; ++k) demo.advance(1.0 / 30);  // 3 s in: the human is close, arms raised
     scene = demo.scene();
@@ -173,7 +173,7 @@ BENCHMARK(BM_SinkOffer)
     ->UseRealTime();
 
 }  // namespace
-}  // namespace dynzone::app::render
+}  // namespace dynzone::render
 
 int main(int argc, char** argv) {
   cpu_set_t one_cpu;

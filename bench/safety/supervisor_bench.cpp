@@ -20,28 +20,28 @@ using robot::Vector7d;
 using test::table1;
 
 /// A person (torso capsule, 0.25 m) walking at 1 m/s back and forth along y on the line x = 0.9 m.
-safety::HumanInput person(double t_s) {
-  safety::HumanInput h;
+HumanInput person(double t_s) {
+  HumanInput h;
   h.known = true;
   h.capsules.count = 1;
   const double y = 3.0 * std::sin(t_s / 3.0);
-  h.capsules.capsules[0] = safety::Capsule{safety::Segment{Eigen::Vector3d(0.9, y, 0.3), Eigen::Vector3d(0.9, y, 1.5)}, 0.25};
+  h.capsules.capsules[0] = Capsule{Segment{Eigen::Vector3d(0.9, y, 0.3), Eigen::Vector3d(0.9, y, 1.5)}, 0.25};
   return h;
 }
 
 /// The walker and a bystander: six capsules standing still 2.5 m from the base (what an encounter
 /// or a lab brings: the cycle tests every capsule).
-safety::HumanInput walker_and_bystander(double t_s) {
-  safety::HumanInput h = person(t_s);
+HumanInput walker_and_bystander(double t_s) {
+  HumanInput h = person(t_s);
   for (int k = 0; k < 6; ++k) {
     const double z = 0.3 + 0.25 * k;
     h.capsules.capsules[h.capsules.count++] =
-        safety::Capsule{safety::Segment{Eigen::Vector3d(-2.5, 0.1 * k, z), Eigen::Vector3d(-2.5, 0.1 * k + 0.2, z + 0.2)}, 0.06};
+        Capsule{Segment{Eigen::Vector3d(-2.5, 0.1 * k, z), Eigen::Vector3d(-2.5, 0.1 * k + 0.2, z + 0.2)}, 0.06};
   }
   return h;
 }
 
-void run_cycles(benchmark::State& state, safety::SupervisorParams params, safety::HumanInput (*people)(double) = person) {
+void run_cycles(benchmark::State& state, safety::SupervisorParams params, HumanInput (*people)(double) = person) {
   LatencyRecorder rec(state);
   auto sup = std::make_unique<safety::Supervisor>(panda(), table1(), params);
   int cycle = 0;
@@ -49,7 +49,7 @@ void run_cycles(benchmark::State& state, safety::SupervisorParams params, safety
   for (auto _ : state) {
     const double t0 = cycle * 0.005;
     const robot::JointState measured = sup->reference(t0);
-    const safety::HumanInput h = people(t0);
+    const HumanInput h = people(t0);
     rec.time([&] {
       const safety::CycleOutput& out = sup->step(t0, measured, h);
       stops += out.stop_engaged;

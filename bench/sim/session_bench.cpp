@@ -14,8 +14,8 @@
 #include "hrc/zones_t.hpp"
 #include "perception/event_log.hpp"
 #include "perception/skeleton_session.hpp"
-#include "sim/recorded_human.hpp"
-#include "sim/sim_runner.hpp"
+#include "perception/recorded_human.hpp"
+#include "sim/simulation.hpp"
 #include "telemetry/telemetry.hpp"
 #include "tests/support/table1.hpp"
 
@@ -79,9 +79,9 @@ void BM_ReplaySession(benchmark::State& state) {
   const perception::SkeletonSession session = perception::load_skeleton_session(bytes, "HUMAN_SKELETONS", perception::SkeletonLimits{});
   double simulated_s = 0.0, wall_s = 0.0;
   for (auto _ : state) {
-    sim::RecordedHuman human(session, sim::RecordedHumanParams{});
+    perception::RecordedHuman human(session, perception::RecordedHumanParams{});
     const auto t0 = std::chrono::steady_clock::now();
-    const sim::SimResult r = sim::run_session(panda(), test::table1(), sim::SimConfig{}, human);
+    const session::SessionResult r = session::run_session(panda(), test::table1(), sim::SimConfig{}, human);
     wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     simulated_s += r.series.t_end_s;
   }

@@ -1,15 +1,17 @@
-// A real-time session with what `replay --realtime` and `live` attach: the telemetry observer
-// (app/session_observer.hpp) on a real LCM bus and the series streamed to disk
-// (sim/series_files.hpp). From its first cycle to its last the session thread allocates nothing
-// (its cycles published on ROBOT_STATE, SAFETY_ZONES and HUMAN_CAPSULES, the running metrics once a
-// second, every cycle and sample written, a way point reached every 2 s), and it keeps no series in
-// memory. DYNZONE_LONG_SESSION_S=500 makes the longer session 500 s: 100,000 cycles (not in the
+// A real-time session with every observer `replay --realtime` and `live` attach: the telemetry
+// observer (app/session_observer.hpp) on a real LCM bus, and the outputs (app/session_outputs.hpp)
+// with the series streamed to disk (session/series_files.hpp) and the overlay video rendered live.
+// From its first cycle to its last the session thread allocates nothing (its cycles published on
+// ROBOT_STATE, SAFETY_ZONES and HUMAN_CAPSULES, the running metrics once a second, every cycle and
+// sample written, every cycle offered to the video, a way point reached every 2 s), and it keeps
+// no series in memory. DYNZONE_LONG_SESSION_S=500 makes the longer session 500 s: 100,000 cycles (not in the
 // default suite; bench/README.md has the figure). tests/app/replay_cli_test.cpp checks what the
 // telemetry carries.
 #include "app/session_observer.hpp"
+#include "app/session_outputs.hpp"
 
-#include "sim/series_files.hpp"
-#include "sim/sim_runner.hpp"
+#include "session/series_files.hpp"
+#include "sim/simulation.hpp"
 
 #include "tests/support/cli.hpp"
 #include "tests/support/counting_allocator.hpp"
@@ -22,6 +24,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <optional>
 #include <string>
 #include <thread>
@@ -30,23 +34,29 @@
 namespace dynzone::app {
 namespace {
 
-/// Forwards to SessionTelemetry and counts the session thread's allocations from its first cycle
-/// to its last: the loop itself, without the set-up before it and the outputs after it.
-class CountingObserver final : public sim::SessionObserver {
+/// The last observer: counts the session thread's allocations from its first cycle to its last
+/// sample — the loop and every observer in it, without the set-up before it and the outputs after.
+class CountingObserver final : public session::SessionObserver {
  public:
-  explicit CountingObserver(SessionTelemetry& inner) : inner_(inner) {}
-  void on_cycle(const Cycle& cycle) override {
+  void on_cycle(const Cycle& /*cycle*/) override {
     if (!counter_) counter_.emplace();
-    inner_.on_cycle(cycle);
     in_loop = counter_->allocations();
   }
-  void on_event(const sim::SessionEvent& event) override { inner_.on_event(event); }
+  void on_sample(const session::ControlSample& /*sample*/) override {
+    if (counter_) in_loop = counter_->allocations();
+  }
   long in_loop = -1;
 
  private:
-  SessionTelemetry& inner_;
   std::optional<test::AllocationCounter> counter_;
 };
+
+long count_lines(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  long n = 0;
+  for (std::string line; std::getline(in, line);) ++n;
+  return n;
+}
 
 /// Table 1's way points there and back again until the task lasts `duration_s`.
 robot::WaypointTrajectory long_task(double duration_s) {
@@ -69,36 +79,45 @@ TEST(SessionTelemetry, ARealTimeSessionWithTelemetryAndItsSeriesStreamedAllocate
   const robot::WaypointTrajectory task = long_task(long_session_s + 10.0);
   test::TempDir dir("dynzone_session_observer");
   auto run = [&](double seconds) {
-    sim::SeriesRecorder recorder(dir.path().string());
+    SessionOutputPlan plan;
+    plan.dir = dir.path().string();
+    plan.realtime = true;
+    plan.plots = false;
+    plan.video.video = true;  // small and slow: the renderer shares the two cores with the loop
+    plan.video.width_px = 160;
+    plan.video.height_px = 120;
+    plan.video.fps = 10.0;
+    plan.approach_label = "1 (exact)";
+    SessionOutputs outputs(test::panda(), plan);
     telemetry::TelemetryParams params;
     params.lcm_url = "memq://";
     telemetry::TelemetryPublisher publisher(params);
     SessionTelemetry telemetry(c.supervisor.approach, &publisher, false);
-    CountingObserver observer(telemetry);
+    CountingObserver observer;
     const sim::SimulatedHuman human(c.human);
     sim::SimulatedHumanSource source(human);
     std::atomic<bool> interrupt{false};
-    sim::SessionOptions o;
+    session::SessionOptions o;
     o.realtime = true;
     o.interrupt = &interrupt;
-    o.observer = &observer;
-    o.recorder = &recorder;
+    o.observers = {&telemetry, &outputs, &observer};
+    o.keep_series = !outputs.streams_series();
     std::thread timer([&] {
       std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
       interrupt = true;
     });
-    const sim::SimResult r = sim::run_session(test::panda(), task, c, source, o);
+    session::SessionResult r = session::run_session(test::panda(), task, c, source, o);
     timer.join();
-    EXPECT_EQ(r.series.end_reason, sim::EndReason::kInterrupted);
+    EXPECT_EQ(r.series.end_reason, session::EndReason::kInterrupted);
     EXPECT_TRUE(r.series.events.empty());
     EXPECT_EQ(r.series.control.capacity() + r.series.cycles.capacity(), 0u) << "the series went to the recorder";
     EXPECT_EQ(publisher.stats().dropped, 0);
-    recorder.finish(r.series.t_end_s);
-    const sim::SeriesRecorderStats st = recorder.stats();
+    const SessionOutputReport report = outputs.finish(r, session::RunInfo{});
+    EXPECT_EQ(report.error, "");
+    EXPECT_NE(report.video_lines.find("session.mp4"), std::string::npos) << report.video_lines;
     const long cycles = std::lround(r.series.t_end_s / 0.005) + 1;  // every cycle up to the interrupted one
-    EXPECT_EQ(st.cycles_written, cycles);
-    EXPECT_EQ(st.samples_written, 5 * (cycles - 1));
-    EXPECT_EQ(st.cycles_lost + st.samples_lost, 0);
+    EXPECT_EQ(count_lines(dir.path() / "cycles.csv"), cycles + 1) << "a header and every cycle";
+    EXPECT_EQ(count_lines(dir.path() / "control.csv"), 5 * (cycles - 1) + 1) << "a header and every control step";
     EXPECT_GE(static_cast<double>(r.metrics.waypoint_times_s.size()), seconds / 2.0 - 1.0) << "the robot kept moving";
     return std::pair{observer.in_loop, cycles};
   };

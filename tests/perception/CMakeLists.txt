@@ -16,3 +16,5 @@ dynzone_add_test(person_tracker_test SOURCES person_tracker_test.cpp LIBS dynzon
 # Sends raw UDP datagrams to the subscriber, record_bus() and the dynzone binary (`record`).
 dynzone_add_test(perception_lcm_datagram_test THREADS SOURCES lcm_datagram_test.cpp LIBS dynzone_app dynzone_perception PkgConfig::LCM)
 add_dependencies(perception_lcm_datagram_test dynzone)
+# Recorded sessions through whole sessions (the session runner, the Bullet plant).
+dynzone_add_test(perception_recorded_human_test SOURCES recorded_human_test.cpp LIBS dynzone_perception dynzone_session dynzone_sim)

@@ -14,8 +14,6 @@
 namespace dynzone::perception {
 namespace {
 
-using safety::Capsule;
-
 std::vector<SkeletonList> walk() {
   Bvh bvh = load_bvh(std::string(DYNZONE_THIRD_PARTY_DIR) + "/mocap/cmu-131/scaled_131_01.bvh");
   trim_trailing_duplicate_frames(bvh);
@@ -24,7 +22,7 @@ std::vector<SkeletonList> walk() {
   return bvh_to_skeletons(bvh, p);
 }
 
-double distance_to_axis(const Eigen::Vector3d& p, const Capsule& c) { return safety::closest_point_on_segment(p, c.axis).distance_m; }
+double distance_to_axis(const Eigen::Vector3d& p, const Capsule& c) { return closest_point_on_segment(p, c.axis).distance_m; }
 
 bool contains(const Capsule& outer, const Capsule& inner) {
   return distance_to_axis(inner.axis.a_m, outer) + inner.radius_m <= outer.radius_m + 1e-12 &&
@@ -46,7 +44,7 @@ TEST(HumanCapsules, RealWalkKeypointsAreInsideTheirCapsules) {
                                                  {Coco18::kLeftElbow, HumanPart::kLeftUpperArm},
                                                  {Coco18::kLeftWrist, HumanPart::kLeftForearm}};
   for (const SkeletonList& l : walk()) {
-    HumanCapsules h;
+    PersonCapsules h;
     ASSERT_TRUE(human_capsules_from_skeleton(l.bodies[0], params, h));
     for (const CapsuleQuality q : h.quality) EXPECT_EQ(q, CapsuleQuality::kMeasured);
     for (const auto& [k, part] : inside) EXPECT_LE(distance_to_axis(l.bodies[0].at(k), h[part]), h[part].radius_m) << coco18_name(index(k));
@@ -82,7 +80,7 @@ TEST(HumanCapsules, EveryMissingKeypointGivesAnEnclosingCapsule) {
   int checked = 0;
   for (std::size_t i = 0; i < lists.size(); i += 3) {
     const Skeleton& full = lists[i].bodies[0];
-    HumanCapsules truth;
+    PersonCapsules truth;
     ASSERT_TRUE(human_capsules_from_skeleton(full, params, truth));
     for (const auto& loss : losses) {
       for (const bool by_confidence : {true, false}) {
@@ -93,7 +91,7 @@ TEST(HumanCapsules, EveryMissingKeypointGivesAnEnclosingCapsule) {
           else
             s.p_m[static_cast<std::size_t>(index(k))].setConstant(NAN);
         }
-        HumanCapsules h;
+        PersonCapsules h;
         ASSERT_TRUE(human_capsules_from_skeleton(s, params, h));
         for (int c = 0; c < kNumHumanCapsules; ++c) {
           const auto part = static_cast<HumanPart>(c);
@@ -117,7 +115,7 @@ TEST(HumanCapsules, NoTorsoMeansUnknown) {
   Skeleton s = walk().front().bodies[0];
   for (const Coco18 k : {Coco18::kNeck, Coco18::kRightShoulder, Coco18::kLeftShoulder})
     s.confidence[static_cast<std::size_t>(index(k))] = 0.0;
-  HumanCapsules h;
+  PersonCapsules h;
   EXPECT_FALSE(human_capsules_from_skeleton(s, HumanBodyParams{}, h));
   EXPECT_FALSE(human_capsules_from_skeleton(Skeleton{}, HumanBodyParams{}, h));  // nothing detected
 }

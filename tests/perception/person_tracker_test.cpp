@@ -13,10 +13,6 @@
 namespace dynzone::perception {
 namespace {
 
-using safety::Capsule;
-using safety::HumanFault;
-using safety::HumanInput;
-
 /// Six capsules of a person whose chest axis stands at (x, y): chest, head and four small limbs.
 std::vector<Capsule> person_at(double x, double y) {
   const Eigen::Vector3d c(x, y, 0.0);
@@ -148,9 +144,9 @@ TEST(PersonTracker, RejectsBadParameters) {
 }
 
 /// Is point x inside some capsule of `h`, each grown by extra_m?
-bool covered(const Eigen::Vector3d& x, const safety::HumanCapsules& h, double extra_m) {
+bool covered(const Eigen::Vector3d& x, const HumanCapsules& h, double extra_m) {
   for (int k = 0; k < h.count; ++k)
-    if (safety::closest_point_on_segment(x, h.capsules[k].axis).distance_m <= h.capsules[k].radius_m + extra_m + 1e-9) return true;
+    if (closest_point_on_segment(x, h.capsules[k].axis).distance_m <= h.capsules[k].radius_m + extra_m + 1e-9) return true;
   return false;
 }
 

@@ -1,6 +1,6 @@
 // CameraModel against OpenCV, the independent oracle: project_px equals cv::projectPoints and
 // undistort inverts cv::projectPoints' distortion, for zero and strong (real) distortion.
-#include "app/render/camera_model.hpp"
+#include "render/camera_model.hpp"
 
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace dynzone::app::render {
+namespace dynzone::render {
 namespace {
 
 // OpenCV's sample calibration of left01..14.jpg (data/third_party/calibration/opencv-chessboard).
@@ -173,4 +173,4 @@ TEST(CameraModel, LookingAtPutsTheTargetOnThePrincipalPointWithUpUp) {
 }
 
 }  // namespace
-}  // namespace dynzone::app::render
+}  // namespace dynzone::render

@@ -7,9 +7,9 @@
 //  - Composition over a real camera frame leaves its pixels untouched, bit for bit, wherever no
 //    capsule comes near the pixel's ray.
 // Each runs with no distortion and with the strong barrel distortion of OpenCV's sample camera.
-#include "app/render/osmesa_renderer.hpp"
+#include "render/osmesa_renderer.hpp"
 
-#include "safety/geometry.hpp"
+#include "core/capsule.hpp"
 
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
@@ -25,7 +25,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace dynzone::app::render {
+namespace dynzone::render {
 namespace {
 
 using Eigen::Vector3d;
@@ -125,7 +125,7 @@ std::vector<Body> bodies_in_camera(const RenderScene& scene, const CameraModel& 
   for (int i = 0; i < robot::kNumCapsules; ++i) {
     const auto& c = scene.robot_capsules[i];
     if (c.radius_m > 0)
-      bodies.push_back({X_CameraBase * c.a_Base_m, X_CameraBase * c.b_Base_m, c.radius_m, static_cast<std::uint8_t>(kLabelRobotFirst + i)});
+      bodies.push_back({X_CameraBase * c.axis.a_m, X_CameraBase * c.axis.b_m, c.radius_m, static_cast<std::uint8_t>(kLabelRobotFirst + i)});
   }
   for (size_t j = 0; j < scene.human_capsules.size(); ++j) {
     const auto& c = scene.human_capsules[j];
@@ -236,7 +236,7 @@ TEST_P(RendererTest, CapsuleLandsWhereTheCameraModelProjectsIt) {
         if (label.at(u, v) == kLabelRobotFirst) rendered.add(u, v);
         if (!rays.ok(u, v)) continue;
         const Vector3d far = rays.at(u, v) * 100.0;
-        if (safety::closest_points({Vector3d::Zero(), far}, {body.a_C, body.b_C}).distance_m <= body.radius_m) cast.add(u, v);
+        if (closest_points({Vector3d::Zero(), far}, {body.a_C, body.b_C}).distance_m <= body.radius_m) cast.add(u, v);
       }
     ASSERT_GT(cast.count, 20) << "trial " << trial;
     ASSERT_GT(rendered.count, 0) << "trial " << trial;
@@ -323,7 +323,7 @@ TEST_P(RendererTest, DepthEqualsTheAnalyticRayIntersection) {
         std::uint8_t expected = first != nullptr ? first->label : kLabelNone;
         if (first != nullptr) {
           const Vector3d p_C = t_best * d;
-          normal_C = (p_C - safety::closest_point_on_segment(p_C, {first->a_C, first->b_C}).q_m).normalized();
+          normal_C = (p_C - closest_point_on_segment(p_C, {first->a_C, first->b_C}).q_m).normalized();
         }
         const double t_floor = floor_normal_C.dot(floor_point_C) / floor_normal_C.dot(d);
         const Vector3d p_Base = camera.X_BaseCamera * (t_floor * d);
@@ -368,9 +368,8 @@ TEST_P(RendererTest, CompositionLeavesTheCameraFrameUntouchedWhereNothingIsDrawn
   camera.X_BaseCamera = X_BaseCamera_looking_at({1.8, -1.5, 1.2}, {0.1, 0.0, 0.4});
   RenderScene scene;
   scene.state = SafetyState::kStopped;
-  scene.robot_capsules = {robot::CapsulePose{{0, 0, 0}, {0, 0, 0.33}, 0.155}, robot::CapsulePose{{0, 0, 0.33}, {0.1, 0.25, 0.6}, 0.125},
-                          robot::CapsulePose{{0.1, 0.25, 0.6}, {0.35, 0.3, 0.5}, 0.095},
-                          robot::CapsulePose{{0.35, 0.3, 0.5}, {0.45, 0.3, 0.3}, 0.1}};
+  scene.robot_capsules = {Capsule{{{0, 0, 0}, {0, 0, 0.33}}, 0.155}, Capsule{{{0, 0, 0.33}, {0.1, 0.25, 0.6}}, 0.125},
+                          Capsule{{{0.1, 0.25, 0.6}, {0.35, 0.3, 0.5}}, 0.095}, Capsule{{{0.35, 0.3, 0.5}, {0.45, 0.3, 0.3}}, 0.1}};
   scene.zone_capsules = scene.robot_capsules;
   for (auto& z : scene.zone_capsules) z.radius_m += 0.12;
   scene.human_capsules = {{{{0.3, -0.8, 0.9}, {0.3, -0.8, 1.3}}, 0.17}, {{{0.5, -0.6, 1.2}, {0.3, -0.1, 1.0}}, 0.05}};
@@ -384,7 +383,7 @@ TEST_P(RendererTest, CompositionLeavesTheCameraFrameUntouchedWhereNothingIsDrawn
   const OracleRays rays = oracle_rays(camera);
   const Eigen::Isometry3d X_CameraBase = camera.X_BaseCamera.inverse();
   auto gap_m = [&](const Vector3d& ray, const Vector3d& a_Base, const Vector3d& b_Base, double r) {
-    return safety::closest_points({Vector3d::Zero(), 100.0 * ray}, {X_CameraBase * a_Base, X_CameraBase * b_Base}).distance_m - r;
+    return closest_points({Vector3d::Zero(), 100.0 * ray}, {X_CameraBase * a_Base, X_CameraBase * b_Base}).distance_m - r;
   };
   long untouched_checked = 0, changed = 0, human_checked = 0, zone_checked = 0;
   for (int v = 0; v < camera.height_px; ++v)
@@ -394,9 +393,9 @@ TEST_P(RendererTest, CompositionLeavesTheCameraFrameUntouchedWhereNothingIsDrawn
       double robot_gap = 1e9, zone_gap = 1e9, human_gap = 1e9;
       for (int i = 0; i < robot::kNumCapsules; ++i) {
         const auto& c = scene.robot_capsules[i];
-        robot_gap = std::min(robot_gap, gap_m(ray, c.a_Base_m, c.b_Base_m, c.radius_m));
+        robot_gap = std::min(robot_gap, gap_m(ray, c.axis.a_m, c.axis.b_m, c.radius_m));
         const auto& z = scene.zone_capsules[i];
-        zone_gap = std::min(zone_gap, gap_m(ray, z.a_Base_m, z.b_Base_m, z.radius_m));
+        zone_gap = std::min(zone_gap, gap_m(ray, z.axis.a_m, z.axis.b_m, z.radius_m));
       }
       for (const auto& h : scene.human_capsules) human_gap = std::min(human_gap, gap_m(ray, h.axis.a_m, h.axis.b_m, h.radius_m));
       const std::uint8_t* drawn = &out.at(u, v, 0);
@@ -451,10 +450,9 @@ TEST(Renderer, EveryFrameIsIndependentOfTheFramesBefore) {
   auto scene_at = [](double shift_m) {
     RenderScene scene;
     scene.state = shift_m > 0 ? SafetyState::kStopping : SafetyState::kClear;
-    scene.robot_capsules = {robot::CapsulePose{{0, 0, 0}, {0, 0, 0.33}, 0.155},
-                            robot::CapsulePose{{0, 0, 0.33}, {0.1 + shift_m, 0.25, 0.6}, 0.125},
-                            robot::CapsulePose{{0.1 + shift_m, 0.25, 0.6}, {0.35, 0.3, 0.5}, 0.095},
-                            robot::CapsulePose{{0.35, 0.3, 0.5}, {0.45, 0.3, 0.3 + shift_m}, 0.1}};
+    scene.robot_capsules = {Capsule{{{0, 0, 0}, {0, 0, 0.33}}, 0.155}, Capsule{{{0, 0, 0.33}, {0.1 + shift_m, 0.25, 0.6}}, 0.125},
+                            Capsule{{{0.1 + shift_m, 0.25, 0.6}, {0.35, 0.3, 0.5}}, 0.095},
+                            Capsule{{{0.35, 0.3, 0.5}, {0.45, 0.3, 0.3 + shift_m}}, 0.1}};
     scene.zone_capsules = scene.robot_capsules;
     for (auto& z : scene.zone_capsules) z.radius_m += 0.3;
     scene.human_capsules = {{{{0.3, -0.8 + shift_m, 0.9}, {0.3, -0.8, 1.3}}, 0.17}};
@@ -492,7 +490,7 @@ TEST(Renderer, BadInputIsAClearError) {
   camera = chessboard_camera(false);
   const ImageBgr8 small(320, 240);
   EXPECT_THROW(renderer.render_colour(scene, camera, out, &small), std::invalid_argument);
-  scene.human_capsules.resize(kMaxHumanCapsules + 1, safety::Capsule{{Vector3d::Zero(), Vector3d::UnitZ()}, 0.1});
+  scene.human_capsules.resize(kMaxHumanCapsules + 1, Capsule{{Vector3d::Zero(), Vector3d::UnitZ()}, 0.1});
   ImageDepthMm depth;
   ImageLabel label;
   EXPECT_THROW(renderer.render_depth_label(scene, camera, depth, label), std::invalid_argument);
@@ -529,4 +527,4 @@ TEST(Renderer, InvalidCapsulesAreSkipped) {
 }
 
 }  // namespace
-}  // namespace dynzone::app::render
+}  // namespace dynzone::render

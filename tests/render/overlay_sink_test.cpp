@@ -4,9 +4,9 @@
 // received by a real subscriber and decoded with decode_checked and cv::imdecode, match an
 // independent rendering of the same scene and come at the configured rate; outputs that cannot
 // be opened are disabled with a reason while the sink carries on; invalid params throw.
-#include "app/render/overlay_sink.hpp"
+#include "render/overlay_sink.hpp"
 
-#include "app/render/osmesa_renderer.hpp"
+#include "render/osmesa_renderer.hpp"
 #include "bot_core/image_t.hpp"
 #include "lcmtypes/checked_decode.hpp"
 #include "perception/lcm_datagram.hpp"
@@ -34,7 +34,7 @@
 #include <thread>
 #include <vector>
 
-namespace dynzone::app::render {
+namespace dynzone::render {
 namespace {
 
 std::string temp_path(const std::string& name) {
@@ -482,4 +482,4 @@ TEST(OverlaySink, RejectsTooManyHumanCapsulesAndOffersAfterFinish) {
 }
 
 }  // namespace
-}  // namespace dynzone::app::render
+}  // namespace dynzone::render

@@ -1,7 +1,7 @@
 // MP4 and PNG writers: what they write reads back (OpenCV's decoders as the oracle), and every bad
 // input is a clear error naming the file or the field.
-#include "app/render/image_io.hpp"
-#include "app/render/video.hpp"
+#include "render/image_io.hpp"
+#include "render/video.hpp"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -13,7 +13,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace dynzone::app::render {
+namespace dynzone::render {
 namespace {
 
 std::string temp_path(const std::string& name) {
@@ -123,4 +123,4 @@ TEST(Png, ColourDepthAndLabelsReadBackBitForBit) {
 }
 
 }  // namespace
-}  // namespace dynzone::app::render
+}  // namespace dynzone::render

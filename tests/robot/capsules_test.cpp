@@ -66,10 +66,10 @@ double worst_excess(const Model& m, const Vector7d& q, std::string* which) {
                                  : r.axis == 'y' ? Eigen::Vector3d::UnitY()
                                                  : Eigen::Vector3d::UnitZ();
     const Eigen::Isometry3d X = frame_pose(poses, r.frame) * Eigen::AngleAxisd(r.yaw_rad, Eigen::Vector3d::UnitZ());
-    const CapsulePose& c = ours[r.inside];
+    const Capsule& c = ours[r.inside];
     for (double sign : {-1.0, 1.0}) {
       const Eigen::Vector3d end = X * (r.centre_m + sign * 0.5 * r.length_m * axis);
-      const double excess = point_segment_distance(end, c.a_Base_m, c.b_Base_m) + r.radius_m - c.radius_m;
+      const double excess = point_segment_distance(end, c.axis.a_m, c.axis.b_m) + r.radius_m - c.radius_m;
       if (excess > worst) {
         worst = excess;
         if (which) *which = r.what;

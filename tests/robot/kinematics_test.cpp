@@ -80,10 +80,10 @@ TEST(Kinematics, CapsulesFollowTheirLinks) {
   const LinkPoses p = forward_kinematics(panda(), Vector7d::Zero());
   const RobotCapsules caps = robot_capsules(panda(), p);
   // At q = 0 the base-shoulder capsule is the vertical column from the floor to the shoulder.
-  EXPECT_TRUE(caps[0].a_Base_m.isApprox(Eigen::Vector3d(0, 0, 0), 1e-12));
-  EXPECT_TRUE(caps[0].b_Base_m.isApprox(Eigen::Vector3d(0, 0, 0.333), 1e-12));
+  EXPECT_TRUE(caps[0].axis.a_m.isApprox(Eigen::Vector3d(0, 0, 0), 1e-12));
+  EXPECT_TRUE(caps[0].axis.b_m.isApprox(Eigen::Vector3d(0, 0, 0.333), 1e-12));
   // The wrist-hand capsule ends 0.1 m past the flange, pointing down.
-  EXPECT_NEAR(caps[3].b_Base_m.z(), 0.926 - 0.1, 1e-12);
+  EXPECT_NEAR(caps[3].axis.b_m.z(), 0.926 - 0.1, 1e-12);
 }
 
 }  // namespace

@@ -416,7 +416,7 @@ TEST(Supervisor, ARestartThatWouldCollideWithTheArmItselfIsRefused) {
   const robot::WaypointTrajectory task(w, 10.0);  // slow enough for every limit
   Supervisor sup(panda(), task, SupervisorParams{});
   const robot::RobotCapsules caps = robot::robot_capsules(panda(), robot::forward_kinematics(panda(), w[0]));
-  const Eigen::Vector3d hand = caps[3].b_Base_m;
+  const Eigen::Vector3d hand = caps[3].axis.b_m;
   HumanInput at_hand;
   at_hand.known = true;
   at_hand.capsules.count = 1;

@@ -46,7 +46,7 @@ TEST(TaskGenerator, TasksMeetEveryConditionOnADenserGrid) {
         EXPECT_TRUE((tau.cwiseAbs().array() <= 1.001 * m.limits.tau_max_Nm.array()).all()) << "seed " << seed;
         const robot::RobotCapsules caps = robot::robot_capsules(m, robot::forward_kinematics(m, s.q_rad));
         for (int c = 1; c < robot::kNumCapsules; ++c)
-          EXPECT_GE(std::min(caps[c].a_Base_m.z(), caps[c].b_Base_m.z()) - caps[c].radius_m, -1e-4) << "seed " << seed;
+          EXPECT_GE(std::min(caps[c].axis.a_m.z(), caps[c].axis.b_m.z()) - caps[c].radius_m, -1e-4) << "seed " << seed;
       }
       // At least one joint reaches its velocity limit, none exceeds it.
       EXPECT_NEAR(v_ratio, 1.0, 1e-6) << "seed " << seed;

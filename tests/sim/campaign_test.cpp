@@ -19,8 +19,8 @@
 namespace dynzone::sim {
 namespace {
 
-RunRecord record(int approach, int run, double t_time_s, double c_act_ws_pct, int stops) {
-  RunRecord r;
+session::RunRecord record(int approach, int run, double t_time_s, double c_act_ws_pct, int stops) {
+  session::RunRecord r;
   r.info.approach = approach;
   r.info.run = run;
   r.info.seed = 1 + run;
@@ -36,7 +36,8 @@ TEST(Campaign, SummaryStatisticsMatchAHandComputation) {
   CampaignPlan plan;
   plan.runs = 3;
   plan.approaches = {2};
-  const std::vector<RunRecord> runs = {record(2, 0, 10.0, 50.0, 0), record(2, 1, 12.0, std::nan(""), 2), record(2, 2, 17.0, 70.0, 4)};
+  const std::vector<session::RunRecord> runs = {record(2, 0, 10.0, 50.0, 0), record(2, 1, 12.0, std::nan(""), 2),
+                                                record(2, 2, 17.0, 70.0, 4)};
   const nlohmann::json j = nlohmann::json::parse(summary_json(plan, runs));
   const nlohmann::json& a = j["approaches"][0];
   EXPECT_EQ(a["approach"], 2);
@@ -185,7 +186,7 @@ TEST(Campaign, WorkerRunsJobsFromAPipe) {
   EXPECT_EQ(replies.rfind("ok 0 ", 0), 0u) << replies;
   EXPECT_NE(replies.find("error -1 not a job of this campaign: '7'"), std::string::npos) << replies;
   EXPECT_NE(replies.find("error -1 not a job of this campaign: 'x'"), std::string::npos) << replies;
-  const std::vector<RunRecord> runs = load_runs(dir.string(), plan);
+  const std::vector<session::RunRecord> runs = load_runs(dir.string(), plan);
   ASSERT_EQ(runs.size(), 1u);
   EXPECT_EQ(runs[0].info.seed, 1);
   EXPECT_EQ(runs[0].metrics.contacts_while_moving, 0);

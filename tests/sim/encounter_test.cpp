@@ -20,17 +20,17 @@
 namespace dynzone::sim {
 namespace {
 
-perception::HumanCapsules capsules(const perception::Skeleton& s) {
-  perception::HumanCapsules c;
+perception::PersonCapsules capsules(const perception::Skeleton& s) {
+  perception::PersonCapsules c;
   EXPECT_TRUE(perception::human_capsules_from_skeleton(s, perception::HumanBodyParams{}, c));
   return c;
 }
 
 double fastest_end_point_mps(const ScriptedPerson& p, double from_s, double to_s) {
   double fastest = 0.0;
-  perception::HumanCapsules before = capsules(p.skeleton(from_s, 1));
+  perception::PersonCapsules before = capsules(p.skeleton(from_s, 1));
   for (double t = from_s + 1e-3; t <= to_s; t += 1e-3) {
-    const perception::HumanCapsules now = capsules(p.skeleton(t, 1));
+    const perception::PersonCapsules now = capsules(p.skeleton(t, 1));
     for (int c = 0; c < perception::kNumHumanCapsules; ++c)
       fastest = std::max({fastest, (now.capsules[c].axis.a_m - before.capsules[c].axis.a_m).norm() / 1e-3,
                           (now.capsules[c].axis.b_m - before.capsules[c].axis.b_m).norm() / 1e-3});
@@ -174,7 +174,7 @@ TEST(Encounter, TheNoiseBoundCoversRandomNoise) {
       // Push most draws to the ball's surface: the worst case is there.
       p += noise * (trial % 2 ? v : v.normalized());
     }
-    const perception::HumanCapsules a = capsules(clean), b = capsules(noisy);
+    const perception::PersonCapsules a = capsules(clean), b = capsules(noisy);
     for (int c = 0; c < perception::kNumHumanCapsules; ++c) {
       const double shift =
           std::max((a.capsules[c].axis.a_m - b.capsules[c].axis.a_m).norm(), (a.capsules[c].axis.b_m - b.capsules[c].axis.b_m).norm()) +
@@ -190,8 +190,7 @@ TEST(Encounter, TheNoiseBoundCoversRandomNoise) {
   const Eigen::Vector3d across = along.cross(Eigen::Vector3d::UnitZ()).normalized();
   worst_case.p_m[elbow] -= noise * across;
   worst_case.p_m[wrist] += noise * across;
-  const safety::Capsule a = capsules(clean)[perception::HumanPart::kLeftForearm],
-                        b = capsules(worst_case)[perception::HumanPart::kLeftForearm];
+  const Capsule a = capsules(clean)[perception::HumanPart::kLeftForearm], b = capsules(worst_case)[perception::HumanPart::kLeftForearm];
   const double shift = std::max((a.axis.a_m - b.axis.a_m).norm(), (a.axis.b_m - b.axis.b_m).norm());
   EXPECT_LE(shift, bound);
   EXPECT_GE(shift, 0.75 * bound) << "the bound is not needlessly loose";
@@ -225,7 +224,7 @@ TEST(Encounter, ContactsAreCountedAgainstTheTruthAndTheCampaignHasTeeth) {
   for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
     const EncounterScene scene = make_encounter(test::panda(), seed);
     SimConfig real = encounter_config(scene, safety::Approach::kOptimized, robot::StopEnd::kMinimumJerk);
-    const SimResult r = run_encounter(test::panda(), scene, real);
+    const session::SessionResult r = run_encounter(test::panda(), scene, real);
     if (!scene.fast) {
       EXPECT_EQ(r.metrics.contacts_while_moving, 0) << "seed " << seed;
     }
@@ -235,9 +234,10 @@ TEST(Encounter, ContactsAreCountedAgainstTheTruthAndTheCampaignHasTeeth) {
     TrackerOutput blind = tracker_output(scene);
     for (perception::SessionSkeletons& e : blind.session.skeletons) e.list.bodies.clear();
     EncounterHuman human(scene, blind.session);
-    SessionOptions options;
+    session::SessionOptions options;
     options.cycle_lateness_s = [&scene](long cycle) { return late_cycle_s(scene, cycle); };
-    const SimResult s = run_session(test::panda(), robot::WaypointTrajectory(scene.waypoints, scene.t_wp_s), real, human, options);
+    const session::SessionResult s =
+        session::run_session(test::panda(), robot::WaypointTrajectory(scene.waypoints, scene.t_wp_s), real, human, options);
     teeth += s.metrics.contacts_while_moving + s.metrics.contacts_fast_human;
   }
   EXPECT_GT(stops, 0) << "the person comes close: the robot must stop";

@@ -8,8 +8,8 @@
 // compare exactly.
 #include "perception/event_log.hpp"
 #include "perception/skeleton_session.hpp"
-#include "sim/recorded_human.hpp"
-#include "sim/sim_runner.hpp"
+#include "perception/recorded_human.hpp"
+#include "sim/simulation.hpp"
 #include "safety/task_generator.hpp"
 
 #include "tests/support/panda.hpp"
@@ -40,7 +40,7 @@ std::string golden_path(const GoldenCase& c) {
 nlohmann::ordered_json replay(const GoldenCase& c) {
   const std::vector<std::uint8_t> bytes = perception::read_file_bytes(test::data_path(std::string("sessions/") + c.session + ".lcmlog"));
   const perception::SkeletonSession session = perception::load_skeleton_session(bytes, "HUMAN_SKELETONS", perception::SkeletonLimits{});
-  RecordedHuman human(session, RecordedHumanParams{});
+  perception::RecordedHuman human(session, perception::RecordedHumanParams{});
   std::vector<robot::Vector7d> waypoints = test::table1_waypoints();
   if (std::string(c.task) != "table1")
     waypoints =
@@ -49,8 +49,8 @@ nlohmann::ordered_json replay(const GoldenCase& c) {
   SimConfig config;
   config.supervisor.approach = static_cast<safety::Approach>(c.approach);
   config.max_time_s = 30.0;  // Approach 3 never restarts once the person stands beside the robot
-  const SimResult r = run_session(test::panda(), task, config, human);
-  RunInfo info;
+  const session::SessionResult r = session::run_session(test::panda(), task, config, human);
+  session::RunInfo info;
   info.approach = c.approach;
   info.task = c.task;
   nlohmann::ordered_json j;
@@ -58,8 +58,8 @@ nlohmann::ordered_json replay(const GoldenCase& c) {
   j["task"] = c.task;
   j["approach"] = c.approach;
   j["end"] = to_string(r.series.end_reason);
-  j["metrics"] = nlohmann::ordered_json::parse(metrics_to_json(info, r.metrics));
-  j["events"] = nlohmann::ordered_json::parse(events_to_json(r.series.events));
+  j["metrics"] = nlohmann::ordered_json::parse(session::metrics_to_json(info, r.metrics));
+  j["events"] = nlohmann::ordered_json::parse(session::events_to_json(r.series.events));
   return j;
 }
 

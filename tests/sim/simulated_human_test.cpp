@@ -6,7 +6,7 @@
 // laps), and where the human enters the workspace.
 #include "sim/simulated_human.hpp"
 
-#include "sim/metrics.hpp"
+#include "session/metrics.hpp"
 
 #include <gtest/gtest.h>
 
@@ -84,7 +84,7 @@ TEST(SimulatedHuman, CapsulesHaveTheTabulatedDimensions) {
   HumanParams p;
   p.arms.posture = {};  // arms hanging straight down
   const SimulatedHuman h(p);
-  const safety::HumanCapsules c = h.capsules(3.0);  // on a long side, cruising in -x
+  const HumanCapsules c = h.capsules(3.0);  // on a long side, cruising in -x
   ASSERT_EQ(c.count, 6);
   auto length = [&](int i) { return (c.capsules[i].axis.b_m - c.capsules[i].axis.a_m).norm(); };
   // [pheasant], 95th percentile men, mm.
@@ -111,7 +111,7 @@ TEST(SimulatedHuman, ArmJointsMoveTheArmAsDocumented) {
   pose.left = {kPi / 2, 0.0, 0.0, 0.0};       // left arm raised forward, horizontal
   pose.right = {0.0, kPi / 2, 0.0, kPi / 2};  // right arm raised sideways, forearm bent forward
   const HumanBody body;
-  const safety::HumanCapsules c = SimulatedHuman::capsules(body, pose);
+  const HumanCapsules c = SimulatedHuman::capsules(body, pose);
   const Eigen::Vector3d ls = c.capsules[kLeftUpperArm].axis.a_m, lt = c.capsules[kLeftForearm].axis.b_m;
   EXPECT_LT((lt - ls - Eigen::Vector3d(0.905, 0, 0)).norm(), 1e-12);
   const Eigen::Vector3d rs = c.capsules[kRightUpperArm].axis.a_m, re = c.capsules[kRightUpperArm].axis.b_m;
@@ -121,7 +121,7 @@ TEST(SimulatedHuman, ArmJointsMoveTheArmAsDocumented) {
   EXPECT_LT((rt - re - Eigen::Vector3d(0.510, 0, 0)).norm(), 1e-12);
   // Humeral rotation turns a flexed forearm toward the body's midline.
   pose.left = {0.0, 0.0, kPi / 2, kPi / 2};
-  const safety::HumanCapsules r = SimulatedHuman::capsules(body, pose);
+  const HumanCapsules r = SimulatedHuman::capsules(body, pose);
   const Eigen::Vector3d d = r.capsules[kLeftForearm].axis.b_m - r.capsules[kLeftForearm].axis.a_m;
   EXPECT_LT((d - Eigen::Vector3d(0, -0.510, 0)).norm(), 1e-12);
 }
@@ -130,7 +130,7 @@ double max_end_point_speed(const SimulatedHuman& h, double t_end, double step) {
   double worst = 0.0;
   const double dt = 1e-6;
   for (double t = 0.0; t < t_end; t += step) {
-    const safety::HumanCapsules a = h.capsules(t - dt), b = h.capsules(t + dt);
+    const HumanCapsules a = h.capsules(t - dt), b = h.capsules(t + dt);
     for (int c = 0; c < 6; ++c) {
       worst = std::max(worst, (b.capsules[c].axis.a_m - a.capsules[c].axis.a_m).norm() / (2 * dt));
       worst = std::max(worst, (b.capsules[c].axis.b_m - a.capsules[c].axis.b_m).norm() / (2 * dt));
@@ -166,7 +166,7 @@ TEST(SimulatedHuman, EntersTheWorkspaceOnTheThreeNearSidesOnly) {
   for (int side = 0; side < 4; ++side) {
     bool entered = false;
     for (double t = starts[side]; t < starts[side] + durations[side]; t += 0.01)
-      entered = entered || human_in_workspace(h.capsules(t), kRws);
+      entered = entered || session::human_in_workspace(h.capsules(t), kRws);
     EXPECT_EQ(entered, side != 0) << "side " << side;
   }
   // Tangent to the reach circle: where a long side passes the base the chest is r_ws away.

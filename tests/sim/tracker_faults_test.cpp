@@ -6,8 +6,8 @@
 // nominal task would run into them (checked), so a supervisor that trusted an empty list would
 // touch them: the naive source below, which does trust it, shows that the test can fail.
 #include "perception/human_capsules.hpp"
-#include "sim/recorded_human.hpp"
-#include "sim/sim_runner.hpp"
+#include "perception/recorded_human.hpp"
+#include "sim/simulation.hpp"
 #include "tests/support/panda.hpp"
 #include "tests/support/skeletons.hpp"
 #include "tests/support/table1.hpp"
@@ -26,22 +26,22 @@ namespace {
 using perception::Skeleton;
 using perception::SkeletonSession;
 
-safety::HumanCapsules capsules_of(const Skeleton& s) {
-  perception::HumanCapsules person;
+HumanCapsules capsules_of(const Skeleton& s) {
+  perception::PersonCapsules person;
   EXPECT_TRUE(perception::human_capsules_from_skeleton(s, perception::HumanBodyParams{}, person));
-  safety::HumanCapsules h;
-  for (const safety::Capsule& c : person.capsules) h.capsules[h.count++] = c;
+  HumanCapsules h;
+  for (const Capsule& c : person.capsules) h.capsules[h.count++] = c;
   return h;
 }
 
 /// The nearest surface distance between the robot on the nominal task (sampled every 10 ms over
 /// [t_from, t_to]) and a person standing at (x, y).
 double nominal_distance_m(const robot::WaypointTrajectory& task, double x_m, double y_m, double t_from_s, double t_to_s) {
-  const safety::HumanCapsules h = capsules_of(test::standing_person(x_m, y_m));
+  const HumanCapsules h = capsules_of(test::standing_person(x_m, y_m));
   double d = INFINITY;
   for (double t = t_from_s; t <= t_to_s; t += 0.01)
-    d = std::min(
-        d, min_surface_distance_m(robot::robot_capsules(test::panda(), robot::forward_kinematics(test::panda(), task.at(t).q_rad)), h));
+    d = std::min(d, session::min_surface_distance_m(
+                        robot::robot_capsules(test::panda(), robot::forward_kinematics(test::panda(), task.at(t).q_rad)), h));
   return d;
 }
 
@@ -58,32 +58,32 @@ Eigen::Vector2d in_the_way(const robot::WaypointTrajectory& task) {
 }
 
 /// The faulty source as the supervisor sees it; distances and contacts against the truth.
-class WithTruth final : public HumanSource {
+class WithTruth final : public perception::HumanSource {
  public:
-  WithTruth(HumanSource& faulty, HumanSource& truth) : faulty_(faulty), truth_(truth) {}
-  void observe(double t_s, HumanObservation& out) override {
+  WithTruth(perception::HumanSource& faulty, perception::HumanSource& truth) : faulty_(faulty), truth_(truth) {}
+  void observe(double t_s, perception::HumanObservation& out) override {
     faulty_.observe(t_s, out);
     truth_.observe(t_s, truth_now_);
     out.sighted = truth_now_.sighted;
   }
 
  private:
-  HumanSource& faulty_;
-  HumanSource& truth_;
-  HumanObservation truth_now_;
+  perception::HumanSource& faulty_;
+  perception::HumanSource& truth_;
+  perception::HumanObservation truth_now_;
 };
 
 /// What the supervisor did before person tracking: the newest list as it is, trusted at once.
-class NaiveSource final : public HumanSource {
+class NaiveSource final : public perception::HumanSource {
  public:
   explicit NaiveSource(const SkeletonSession& s) : session_(s) {}
-  void observe(double t_s, HumanObservation& out) override {
+  void observe(double t_s, perception::HumanObservation& out) override {
     const std::int64_t t0 = session_.skeletons.front().log_utime_us;
     while (next_ < session_.skeletons.size() && 1e-6 * static_cast<double>(session_.skeletons[next_].log_utime_us - t0) <= t_s) {
       const perception::SkeletonList& list = session_.skeletons[next_].list;
       out.input.capsules.count = 0;
       for (const Skeleton& b : list.bodies) {
-        const safety::HumanCapsules h = capsules_of(b);
+        const HumanCapsules h = capsules_of(b);
         for (int k = 0; k < h.count; ++k) out.input.capsules.capsules[out.input.capsules.count++] = h.capsules[k];
       }
       arrival_s_ = 1e-6 * static_cast<double>(session_.skeletons[next_].log_utime_us - t0);
@@ -100,38 +100,38 @@ class NaiveSource final : public HumanSource {
 };
 
 struct Outcome {
-  SimMetrics metrics;
-  std::vector<SessionEvent> events;
+  session::SessionMetrics metrics;
+  std::vector<session::SessionEvent> events;
 };
 
 Outcome replay(const SkeletonSession& faulty, const SkeletonSession& truth, const robot::WaypointTrajectory& task, double max_time_s,
                bool naive = false) {
-  RecordedHumanParams p;
+  perception::RecordedHumanParams p;
   p.loop = false;
-  RecordedHuman truth_source(truth, p);
+  perception::RecordedHuman truth_source(truth, p);
   SimConfig config;
   config.max_time_s = max_time_s;
-  SimResult r;
+  session::SessionResult r;
   if (naive) {
     NaiveSource source(faulty);
     WithTruth human(source, truth_source);
-    r = run_session(test::panda(), task, config, human);
+    r = session::run_session(test::panda(), task, config, human);
   } else {
-    RecordedHuman source(faulty, p);
+    perception::RecordedHuman source(faulty, p);
     WithTruth human(source, truth_source);
-    r = run_session(test::panda(), task, config, human);
+    r = session::run_session(test::panda(), task, config, human);
   }
   return {r.metrics, r.series.events};
 }
 
 /// The session once through the whole path, as `dynzone replay --once` would run it.
-SimResult replay_once(const SkeletonSession& s, const robot::WaypointTrajectory& task, double max_time_s) {
-  RecordedHumanParams p;
+session::SessionResult replay_once(const SkeletonSession& s, const robot::WaypointTrajectory& task, double max_time_s) {
+  perception::RecordedHumanParams p;
   p.loop = false;
-  RecordedHuman human(s, p);
+  perception::RecordedHuman human(s, p);
   SimConfig config;
   config.max_time_s = max_time_s;
-  return run_session(test::panda(), task, config, human);
+  return session::run_session(test::panda(), task, config, human);
 }
 
 constexpr int kLists = 300;  // 10 s at 30 Hz
@@ -144,10 +144,10 @@ SkeletonSession standing_at(
 }
 
 /// The texts of a session's stale-input events.
-std::vector<std::string> stale_input_texts(const SimResult& r) {
+std::vector<std::string> stale_input_texts(const session::SessionResult& r) {
   std::vector<std::string> texts;
-  for (const SessionEvent& e : r.series.events)
-    if (e.kind == EventKind::kStaleInput) texts.push_back(e.text);
+  for (const session::SessionEvent& e : r.series.events)
+    if (e.kind == session::EventKind::kStaleInput) texts.push_back(e.text);
   return texts;
 }
 
@@ -227,11 +227,12 @@ TEST(TrackerFaults, TrackerLatencyOnlyEnlargesTheZones) {
     const SkeletonSession s = test::tracker_session(kLists, 30.0, latency_ms * 1000, [](int, double t) {
       return std::vector<Skeleton>{test::standing_person(1.4 - 0.1 * t, 3.0 - 0.5 * t)};
     });
-    const SimResult r = replay_once(s, task, 9.0);
-    for (const SessionEvent& e : r.series.events) EXPECT_NE(e.kind, EventKind::kStaleInput) << latency_ms << " ms: " << e.text;
+    const session::SessionResult r = replay_once(s, task, 9.0);
+    for (const session::SessionEvent& e : r.series.events)
+      EXPECT_NE(e.kind, session::EventKind::kStaleInput) << latency_ms << " ms: " << e.text;
     EXPECT_TRUE(r.metrics.finished) << latency_ms << " ms";
     double max_age = 0.0;
-    for (const CycleSample& c : r.series.cycles) max_age = std::max(max_age, c.human_age_s);
+    for (const session::CycleSample& c : r.series.cycles) max_age = std::max(max_age, c.human_age_s);
     EXPECT_NEAR(max_age, latency_ms / 1000.0 + 1.0 / 30, 0.006) << latency_ms << " ms";
   }
 }
@@ -240,12 +241,12 @@ TEST(TrackerFaults, DataAlwaysTooOldIsSaidOnceWithTheLimitThatWouldAcceptIt) {
   const robot::WaypointTrajectory task = test::table1_first(1);
   const SkeletonSession s =
       test::tracker_session(150, 30.0, 400'000, [](int, double) { return std::vector<Skeleton>{test::standing_person(3.0, 0.0)}; });
-  const SimResult r = replay_once(s, task, 4.0);
+  const session::SessionResult r = replay_once(s, task, 4.0);
   const std::vector<std::string> stale = stale_input_texts(r);
   ASSERT_EQ(stale.size(), 1u);
   EXPECT_NE(stale[0].find("--max-age 0.50 would accept"), std::string::npos) << stale[0];
   EXPECT_EQ(r.metrics.r_stops, 1);
-  for (const ControlSample& c : r.series.control) ASSERT_LT(c.qd_radps.norm(), 1e-3) << "the robot moved at " << c.t_s;
+  for (const session::ControlSample& c : r.series.control) ASSERT_LT(c.qd_radps.norm(), 1e-3) << "the robot moved at " << c.t_s;
 }
 
 TEST(TrackerFaults, DataTooOldAfterAGapSuggestsNoLimitTheTrackerAlreadyMeets) {
@@ -285,12 +286,12 @@ TEST(TrackerFaults, APersonInsideTheZonesAtTheStartHoldsTheRobot) {
     const Eigen::Vector2d at = away + 1.5 * std::max(0.0, t - 2.0) * away.normalized();
     return std::vector<Skeleton>{test::standing_person(at.x(), at.y())};
   });
-  const SimResult r = replay_once(s, task, 6.0);
+  const session::SessionResult r = replay_once(s, task, 6.0);
   ASSERT_FALSE(r.series.cycles.empty());
   EXPECT_TRUE(r.series.cycles.front().stop_engaged);
   EXPECT_EQ(r.series.cycles.front().stop_duration_s, 0.0);
   EXPECT_EQ(r.series.cycles.front().state, safety::SupervisorState::kStopped);
-  for (const ControlSample& c : r.series.control)
+  for (const session::ControlSample& c : r.series.control)
     if (c.t_s < 2.0) {
       ASSERT_LT(c.qd_radps.norm(), 1e-3) << "the arm crept at " << c.t_s;  // the R-IDLE threshold
     }
@@ -303,12 +304,12 @@ TEST(TrackerFaults, APersonFasterThanVhIsFlagged) {
   const robot::WaypointTrajectory task = test::table1_first(1);
   const SkeletonSession s =
       test::tracker_session(90, 30.0, 0, [](int, double t) { return std::vector<Skeleton>{test::standing_person(3.0, -3.0 + 3.0 * t)}; });
-  const SimResult r = replay_once(s, task, 2.5);
+  const session::SessionResult r = replay_once(s, task, 2.5);
   EXPECT_NEAR(r.metrics.human_fastest_mps, 3.0, 0.05);
   EXPECT_EQ(r.metrics.human_too_fast_events, 1);
   int flagged = 0;
-  for (const SessionEvent& e : r.series.events)
-    flagged += e.kind == EventKind::kPerson && e.text.find("faster than v_h") != std::string::npos;
+  for (const session::SessionEvent& e : r.series.events)
+    flagged += e.kind == session::EventKind::kPerson && e.text.find("faster than v_h") != std::string::npos;
   EXPECT_EQ(flagged, 1);
 }
 

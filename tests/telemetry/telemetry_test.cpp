@@ -109,8 +109,8 @@ TEST(Telemetry, PublishesEveryChannel) {
       for (int h = 0; h < 6; ++h)
         for (int a = 0; a <= 400; ++a)
           for (int b = 0; b <= 400; ++b) {
-            const safety::Segment& zs = sent[k].zones[i].zone.axis;
-            const safety::Segment& hs = sent[k].human.capsules[h].axis;
+            const Segment& zs = sent[k].zones[i].zone.axis;
+            const Segment& hs = sent[k].human.capsules[h].axis;
             const Eigen::Vector3d p = zs.a_m + (a / 400.0) * (zs.b_m - zs.a_m), q = hs.a_m + (b / 400.0) * (hs.b_m - hs.a_m);
             brute = std::min(brute, (p - q).norm() - 0.3 - 0.1);
           }
