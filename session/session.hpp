@@ -35,8 +35,9 @@
 // when its params enforce deadlines (live). On the simulated clock, late cycles can be injected
 // (SessionOptions::cycle_lateness_s: the encounter campaign). In real time the series' storage for
 // the whole session (max_time_s) is reserved before the first step, so the loop never copies it
-// (about 1 MB per second of session, resident only as it is written), or the series is streamed to
-// disk (SessionOptions::recorder) and not kept; only events, which are rare, allocate their text.
+// (about 1 MB per second of session, resident only as it is written), or, without keep_series, it
+// goes to the observers only (a SeriesRecorder streams it to disk); only events, which are rare,
+// allocate their text.
 // Not thread-safe with the Ipopt solver (MUMPS); run simulations in separate processes
 // (sim/campaign.hpp).
 
