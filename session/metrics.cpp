@@ -74,12 +74,11 @@ double min_surface_distance_m(const robot::RobotCapsules& robot, const HumanCaps
   }
   double d = std::numeric_limits<double>::infinity();
   for (const Capsule& r : robot) {
-    const Capsule& rc = r;
     const Eigen::Vector3d rc_centre = 0.5 * (r.axis.a_m + r.axis.b_m);
     const double rc_reach = 0.5 * (r.axis.b_m - r.axis.a_m).norm() + r.radius_m;
     for (int h = 0; h < human.count; ++h) {
       if ((rc_centre - centre[h]).norm() - rc_reach - reach[h] >= d) continue;
-      d = std::min(d, capsule_distance_m(rc, human.capsules[h]));
+      d = std::min(d, capsule_distance_m(r, human.capsules[h]));
     }
   }
   return d;
@@ -179,10 +178,7 @@ void MetricsAccumulator::count_cycle_rms(const NewestCycle& c) {
 
 void MetricsAccumulator::count_cycle_late(const NewestCycle& c) {
   const long bin = lateness_bin(c.late_s);
-  if (bin < kLatenessBins)
-    ++late_bins_[static_cast<std::size_t>(bin)];
-  else
-    ++late_beyond_;
+  if (bin < kLatenessBins) ++late_bins_[static_cast<std::size_t>(bin)];  // beyond: counted, not binned
   ++late_counted_;
   late_counted_max_s_ = std::max(late_counted_max_s_, c.late_s);
   if (!c.stop_engaged) return;

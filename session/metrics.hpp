@@ -150,7 +150,7 @@ struct SessionMetrics {
   int stops_for_person = 0;    ///< Stops engaged because a zone touched a person.
   int stops_for_input = 0;     ///< ... because the human or robot input was stale or invalid.
   int stops_for_deadline = 0;  ///< ... because a cycle was late or slow (real time).
-  double late_p50_ms = 0.0;    ///< Cycle lateness percentiles (0 on the simulated clock).
+  double late_p50_ms = 0.0;    ///< Cycle lateness percentiles, to 10 µs (kLatenessBin_s; 0 on the simulated clock).
   double late_p99_ms = 0.0;
   double late_max_ms = 0.0;
   double human_fastest_mps = 0.0;  ///< Fastest tracked person speed measured (0 without tracking).
@@ -240,9 +240,9 @@ class MetricsAccumulator {
   bool have_cycle_ = false;
   NewestCycle newest_;                    ///< Counted for its stop time once the next cycle arrives.
   SessionMetrics m_;                      ///< What counts so far, in the fields that accumulate.
-  std::vector<std::uint32_t> late_bins_;  ///< kLatenessBins counts; the cycles beyond are late_beyond_.
-  long late_counted_ = 0, late_beyond_ = 0;
-  double late_counted_max_s_ = 0.0;  ///< The largest counted lateness (late_max_s_ includes the newest cycle).
+  std::vector<std::uint32_t> late_bins_;  ///< kLatenessBins counts of the counted cycles' lateness.
+  long late_counted_ = 0;                 ///< Counted cycles, those beyond the last bin included.
+  double late_counted_max_s_ = 0.0;       ///< The largest counted lateness (late_max_s_ includes the newest cycle).
   long cycles_ = 0, rms_cycles_ = 0, deadline_misses_ = 0;
   int stops_ = 0;
   double late_max_s_ = 0.0;

@@ -70,7 +70,7 @@ robot::WaypointTrajectory long_task(double duration_s) {
   return robot::WaypointTrajectory(w, 2.0);
 }
 
-TEST(SessionTelemetry, ARealTimeSessionWithTelemetryAndItsSeriesStreamedAllocatesNothingInItsLoop) {
+TEST(SessionObservers, ARealTimeSessionWithEveryObserverAllocatesNothingInItsLoop) {
   sim::SimConfig c;
   c.human.path.centre_Base_m = {100.0, 0.0};  // nobody near: no event, whose text would allocate
   const char* long_s = std::getenv("DYNZONE_LONG_SESSION_S");
