@@ -314,6 +314,7 @@ void add_replay_commands(CLI::App& app) {
     const std::string url = ro->telemetry.empty() ? (ro->realtime ? telemetry::kDefaultLcmUrl : "off") : ro->telemetry;
     std::unique_ptr<telemetry::TelemetryPublisher> publisher = open_telemetry(url);
     SessionTelemetry observer(s.config.supervisor.approach, publisher.get(), ro->realtime);
+    outputs.start();  // the last step before the session: nothing in the folder is touched before it
     session::SessionOptions options;
     options.observers = {&observer, &outputs};
     options.keep_series = !outputs.streams_series();  // in real time the series streams to the folder (bounded memory)
@@ -375,6 +376,7 @@ void add_replay_commands(CLI::App& app) {
       const perception::SubscriberStats st = subscriber.stats();
       return st.decode_errors + st.rejected.rejected() + human.frame_rejects();
     };
+    outputs.start();  // the last step before the session: nothing in the folder is touched before it
     session::SessionOptions options;
     options.observers = {&observer, &outputs};
     options.keep_series = !outputs.streams_series();  // the series streams to the output folder (bounded memory)

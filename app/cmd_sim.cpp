@@ -155,6 +155,7 @@ void add_sim_commands(CLI::App& app) {
     SessionOutputs outputs(model, plan);
     std::printf("dynzone sim: approach %d (%s), %s, %zu way points, nominal %.1f s\n", info.approach, info.solver.c_str(),
                 choice.describe().c_str(), waypoints.size() - 1, task.duration_s());
+    outputs.start();
     session::SessionResult result = sim::run_simulation(model, task, config);
     const SessionOutputReport report = outputs.finish(result, info);
     print_sim_summary(result.metrics, opt->out);

@@ -35,7 +35,10 @@ void add_error(std::string& to, const std::string& what) {
 
 SessionOutputs::SessionOutputs(const robot::Model& model, SessionOutputPlan plan) : model_(model), plan_(std::move(plan)) {
   session::ensure_writable_dir(plan_.dir);
-  if (!plan_.realtime) return;
+}
+
+void SessionOutputs::start() {
+  if (!plan_.realtime || recorder_) return;
   recorder_ = std::make_unique<session::SeriesRecorder>(plan_.dir);
   if (plan_.video.any()) live_video_ = std::make_unique<SessionVideo>(model_, plan_.video, plan_.dir, true, plan_.approach_label);
 }

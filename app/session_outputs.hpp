@@ -9,9 +9,11 @@
 //   DIR/session.mp4, DIR/closest.png    with --video; the JPEG stream with --stream-images
 //                                       (SessionVideo: rendered live in real time, from the
 //                                       series after a simulated session).
-// The folder is checked before the session starts, so a session never runs for nothing. After
-// it, every file is attempted whatever happened to the others; what was lost (series rows the
-// disk could not take, a video that could not be opened) becomes an event in events.json.
+// The folder is checked first, so a session never runs for nothing, and nothing in it is touched
+// until start(), right before the session's first cycle: a session that cannot start (no robot
+// on the bus, say) leaves an earlier session's files as they were. After the session, every file
+// is attempted whatever happened to the others; what was lost (series rows the disk could not
+// take, a video that could not be opened) becomes an event in events.json.
 
 #include "app/session_video.hpp"
 #include "robot/model.hpp"
@@ -46,15 +48,18 @@ struct SessionOutputReport {
 /// session::SessionOptions::observers, with keep_series = !streams_series().
 class SessionOutputs final : public session::SessionObserver {
  public:
-  /// Creates and checks the folder (throws std::runtime_error naming it); in real time opens the
-  /// series recorder and the live video.
+  /// Creates and checks the folder (throws std::runtime_error naming it); writes nothing in it.
   SessionOutputs(const robot::Model& model, SessionOutputPlan plan);
   ~SessionOutputs() override;
   SessionOutputs(const SessionOutputs&) = delete;
   SessionOutputs& operator=(const SessionOutputs&) = delete;
 
+  /// Right before the session: in real time opens the series recorder (cycles.csv, control.csv)
+  /// and the live video; nothing on the simulated clock. Throws std::runtime_error naming a file
+  /// that cannot be opened.
+  void start();
   /// True in real time: the series goes to disk as the session runs, and is not kept.
-  [[nodiscard]] bool streams_series() const { return recorder_ != nullptr; }
+  [[nodiscard]] bool streams_series() const { return plan_.realtime; }
   /// In real time: the cycle to the recorder and the live video (neither blocks), the sample to
   /// the recorder. Nothing on the simulated clock: the series is kept and written by finish().
   void on_cycle(const Cycle& cycle) override;

@@ -89,6 +89,7 @@ TEST(SessionObservers, ARealTimeSessionWithEveryObserverAllocatesNothingInItsLoo
     plan.video.fps = 10.0;
     plan.approach_label = "1 (exact)";
     SessionOutputs outputs(test::panda(), plan);
+    outputs.start();
     telemetry::TelemetryParams params;
     params.lcm_url = "memq://";
     telemetry::TelemetryPublisher publisher(params);

@@ -251,13 +251,18 @@ TEST(Bridge, SessionOptionsAreChecked) {
   EXPECT_NE(err_of({"--robot", "lcm", "--realtime", "--lcm-url", "memq://", "--command-channel", "("})
                 .find("the command channel '(' is not a literal channel name"),
             std::string::npos);
-  // Nobody on the bus: a named error within the 5 s wait, nothing run.
+  // Nobody on the bus: a named error within the 5 s wait, nothing run, and nothing of an earlier
+  // session's outputs in the folder touched.
+  const std::filesystem::path out = dir.path() / "out";
+  std::filesystem::create_directories(out);
+  for (const char* f : {"cycles.csv", "control.csv", "metrics.json"}) std::ofstream(out / f) << "an earlier session's\n";
   const std::string none = err_of({"--robot", "lcm", "--realtime", "--lcm-url", "memq://"});
   EXPECT_NE(
       none.find(
           "no robot status on PANDA_STATUS of 'memq://' within 5.0 s (is drake-franka-driver or `dynzone robot driver --sim` running"),
       std::string::npos)
       << none;
+  for (const char* f : {"cycles.csv", "control.csv", "metrics.json"}) EXPECT_EQ(read_text(out / f), "an earlier session's\n") << f;
 }
 
 // ---- the plant on memq://, in this process ------------------------------------------------------
