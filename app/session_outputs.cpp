@@ -9,26 +9,25 @@
 namespace dynzone::app {
 namespace {
 
-/// metrics.json first (the smallest file and the one people read), then events.json and, unless
-/// streamed, the series; returns "" or every failure.
-std::string write_session_files(const std::string& dir, const session::SessionResult& result, const session::RunInfo& info, bool streamed) {
-  const std::string metrics = session::write_text_file(dir + "/metrics.json", session::metrics_to_json(info, result.metrics));
-  std::string series;
-  if (streamed) {
-    series = session::write_text_file(dir + "/events.json", session::events_to_json(result.series.events));
-  } else {
-    try {
-      session::write_time_series_csv(result.series, dir);
-    } catch (const std::runtime_error& e) {
-      series = e.what();
-    }
-  }
-  return metrics + (metrics.empty() || series.empty() ? "" : "; ") + series;
-}
-
 void add_error(std::string& to, const std::string& what) {
   if (what.empty()) return;
   to += (to.empty() ? "" : "; ") + what;
+}
+
+/// metrics.json first (the smallest file and the one people read), then events.json and, unless
+/// streamed, the series; adds every failure to `error`.
+void write_session_files(const std::string& dir, const session::SessionResult& result, const session::RunInfo& info, bool streamed,
+                         std::string& error) {
+  add_error(error, session::write_text_file(dir + "/metrics.json", session::metrics_to_json(info, result.metrics)));
+  if (streamed) {
+    add_error(error, session::write_text_file(dir + "/events.json", session::events_to_json(result.series.events)));
+    return;
+  }
+  try {
+    session::write_time_series_csv(result.series, dir);
+  } catch (const std::runtime_error& e) {
+    add_error(error, e.what());
+  }
 }
 
 }  // namespace
@@ -84,7 +83,7 @@ SessionOutputReport SessionOutputs::finish(session::SessionResult& result, const
     for (const std::string& note : video->notes()) series.events.push_back({series.t_end_s, session::EventKind::kError, note});
     report.video_lines = video->finish();
   }
-  add_error(report.error, write_session_files(plan_.dir, result, info, recorder_ != nullptr));
+  write_session_files(plan_.dir, result, info, recorder_ != nullptr, report.error);
   if (plan_.plots) {
     const std::string warning = sim::write_sim_plots(plan_.dir, outline, result.metrics, model_.limits.tau_max_Nm, plan_.r_ws_m);
     if (!warning.empty()) std::fprintf(stderr, "dynzone: warning: %s\n", warning.c_str());

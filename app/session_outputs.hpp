@@ -58,8 +58,9 @@ class SessionOutputs final : public session::SessionObserver {
   /// and the live video; nothing on the simulated clock. Throws std::runtime_error naming a file
   /// that cannot be opened.
   void start();
-  /// True in real time: the series goes to disk as the session runs, and is not kept.
-  [[nodiscard]] bool streams_series() const { return plan_.realtime; }
+  /// True once start() has opened the recorder (real time): the series goes to disk as the
+  /// session runs, and is not kept.
+  [[nodiscard]] bool streams_series() const { return recorder_ != nullptr; }
   /// In real time: the cycle to the recorder and the live video (neither blocks), the sample to
   /// the recorder. Nothing on the simulated clock: the series is kept and written by finish().
   void on_cycle(const Cycle& cycle) override;
